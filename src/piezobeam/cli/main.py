@@ -1,0 +1,49 @@
+"""The ``piezobeam`` command: a thin layer over the library."""
+
+from __future__ import annotations
+
+import importlib
+import sys
+
+import click
+
+from ..errors import PiezobeamError
+
+# Each module defines ``command``, a click command or group, registered under its name.
+_COMMANDS = ("config", "modes")
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(package_name="piezobeam")
+def cli():
+    """Model, simulate and identify piezo-beam systems with non-linear piezoceramics.
+
+    Every command takes an optional system FILE (TOML, docs/file-format.md); without it
+    the paper's set-up (von Wagner & Hagedorn 2002) is used.  Run
+    ``piezobeam COMMAND --help`` for details.
+    """
+
+
+for _name in _COMMANDS:
+    cli.add_command(importlib.import_module(f"{__package__}.{_name}").command)
+
+
+def main(argv=None) -> int:
+    try:
+        cli.main(args=argv, prog_name="piezobeam", standalone_mode=False)
+    except PiezobeamError as err:
+        click.echo(f"error: {err}", err=True)
+        return 2
+    except click.exceptions.Abort:
+        click.echo("aborted", err=True)
+        return 130
+    except click.ClickException as err:
+        err.show()
+        return err.exit_code
+    except click.exceptions.Exit as err:
+        return err.exit_code
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,5 @@
+"""Reduced-order (Ritz) models, section 4.2."""
+
+from .model import ReducedModel
+
+__all__ = ["ReducedModel"]

@@ -1,0 +1,110 @@
+"""The reduced-order (Ritz) model, eq. (25), as arrays.
+
+    M p'' + D p' + K p + K2[p, p] + K3[p, p, p] = U(t) (F + G1 p + G2[p, p])
+
+with ``K2[p, p]_k = sum_ij K2[k, i, j] p_i p_j`` and so on.  K2 comes from E_c^(1),
+K3 from E_c^(2), F from gamma_0 (linear forcing), G1 from gamma_1 and G2 from gamma_2
+(the voltage-dependent "parametric" terms).  With one shape function this is eq. (26):
+m p'' + d p' + c p + q p^2 + eps1 p^3 = (f + h p + g p^2) U(t).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+__all__ = ["ReducedModel"]
+
+
+@dataclass(frozen=True, eq=False)
+class ReducedModel:
+    """Arrays of the n-mode model (SI: p in the units of the shape functions' amplitude).
+
+    Attributes
+    ----------
+    mass, damping, stiffness : ndarray, shape (n, n)
+    forcing : ndarray, shape (n,)
+        F, N/V (generalised).
+    quadratic : ndarray, shape (n, n, n)
+        K2, symmetric in its last two indices.
+    cubic : ndarray, shape (n, n, n, n)
+        K3, symmetric in its last three indices.
+    parametric_linear : ndarray, shape (n, n)
+        G1.
+    parametric_quadratic : ndarray, shape (n, n, n)
+        G2, symmetric in its last two indices.
+    shape_values : callable
+        ``shape_values(x, derivative=0) -> ndarray, shape (n, len(x))``: the shape
+        functions Phi_k (or a derivative) at points x, so that w(x) = shape_values(x).T @ p.
+    peak_strain_factor : ndarray, shape (n,)
+        Used by :meth:`peak_strain`: max over the piezo layers of |zeta| |Phi_k''|,
+        the single-mode strain per unit p_k.
+    """
+
+    mass: np.ndarray
+    damping: np.ndarray
+    stiffness: np.ndarray
+    forcing: np.ndarray
+    quadratic: np.ndarray
+    cubic: np.ndarray
+    parametric_linear: np.ndarray
+    parametric_quadratic: np.ndarray
+    shape_values: Callable = field(repr=False)
+    strain_sampler: Callable | None = field(default=None, repr=False)
+    label: str = ""
+
+    @property
+    def n(self) -> int:
+        return self.mass.shape[0]
+
+    def restrict(self, modes) -> "ReducedModel":
+        """The model on a subset of its shape functions (indices ``modes``)."""
+        idx = np.asarray(modes, dtype=int)
+        ix2 = np.ix_(idx, idx)
+        shape_values = self.shape_values
+
+        def sub_shapes(x, derivative=0):
+            return shape_values(x, derivative)[idx]
+
+        return ReducedModel(
+            mass=self.mass[ix2],
+            damping=self.damping[ix2],
+            stiffness=self.stiffness[ix2],
+            forcing=self.forcing[idx],
+            quadratic=self.quadratic[np.ix_(idx, idx, idx)],
+            cubic=self.cubic[np.ix_(idx, idx, idx, idx)],
+            parametric_linear=self.parametric_linear[ix2],
+            parametric_quadratic=self.parametric_quadratic[np.ix_(idx, idx, idx)],
+            shape_values=sub_shapes,
+            strain_sampler=None if self.strain_sampler is None else (
+                lambda p, _s=self.strain_sampler: _s(_embed(p, idx, self.n))),
+            label=self.label,
+        )
+
+    def internal_force(self, p, U=0.0):
+        """Left side minus inertia and damping minus the right side, shape (n,) or (..., n)."""
+        p = np.asarray(p, dtype=float)
+        return (
+            p @ self.stiffness.T
+            + np.einsum("kij,...i,...j->...k", self.quadratic, p, p)
+            + np.einsum("kijl,...i,...j,...l->...k", self.cubic, p, p, p)
+            - np.asarray(U)[..., None] * (
+                self.forcing
+                + p @ self.parametric_linear.T
+                + np.einsum("kij,...i,...j->...k", self.parametric_quadratic, p, p)
+            )
+        )
+
+    def peak_strain(self, p):
+        """Largest |S| in the piezoceramic for modal coordinates p (shape (..., n))."""
+        if self.strain_sampler is None:
+            return np.full(np.shape(p)[:-1], np.nan)
+        return self.strain_sampler(np.asarray(p, dtype=float))
+
+
+def _embed(p, idx, n):
+    full = np.zeros(np.shape(p)[:-1] + (n,))
+    full[..., idx] = p
+    return full

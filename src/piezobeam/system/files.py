@@ -1,0 +1,213 @@
+"""System files: TOML in, TOML out.
+
+The key names below are the public file format (docs/file-format.md).  Every value is a
+number in SI units or a string with a unit (``"400 mm"``).  Errors name the file and the
+field: ``beam.toml: patches[0].thickness: must be positive, got -0.001``.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from dataclasses import fields
+from importlib import resources
+from pathlib import Path
+
+import tomli_w
+
+from ..errors import ConfigError
+from .material import Material
+from .model import Beam, Damping, Patch, PiezoBeam
+from .units import to_si
+
+__all__ = ["load", "loads", "default_system", "dumps", "DEFAULT_NAME"]
+
+DEFAULT_NAME = "paper set-up (von Wagner & Hagedorn 2002)"
+
+# key -> (kind for units, required)
+_BEAM = {
+    "length": ("length", True),
+    "width": ("length", True),
+    "thickness": ("length", True),
+    "density": ("density", True),
+    "youngs_modulus": ("pressure", True),
+}
+_PATCH = {
+    "start": ("length", True),
+    "length": ("length", True),
+    "thickness": ("length", True),
+    "width": ("length", False),
+}
+_MATERIAL = {
+    "density": ("density", True),
+    "youngs_modulus": ("pressure", True),
+    "d31": ("d31", False),
+    "youngs_modulus_1": ("pressure", False),
+    "youngs_modulus_2": ("pressure", False),
+    "d31_1": ("d31", False),
+    "d31_2": ("d31", False),
+    "permittivity_33T": ("permittivity", False),
+}
+_DAMPING = {"alpha": ("rate", False), "beta": ("time", False)}
+_TOP = ("convention", "beam", "patches", "materials", "damping", "measurement", "title")
+
+
+def load(path: str | Path) -> PiezoBeam:
+    """Read a system file.
+
+    Raises
+    ------
+    ConfigError
+        Naming the file and the field, for any invalid content.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as err:
+        raise ConfigError("file", f"cannot read: {err.strerror}", str(path)) from None
+    return loads(text, source=str(path))
+
+
+def loads(text: str, source: str | None = None) -> PiezoBeam:
+    """Parse the TOML text of a system file (``source`` names it in errors)."""
+    try:
+        doc = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise ConfigError("TOML", str(err), source) from None
+    try:
+        return _build(doc)
+    except ConfigError as err:
+        if err.source is None:
+            raise ConfigError(err.field, err.problem, source) from None
+        raise
+
+
+def default_system() -> PiezoBeam:
+    """The paper's set-up (SPEC.md), under the printed convention its Table 2 belongs to."""
+    text = resources.files("piezobeam").joinpath("data/paper.toml").read_text(encoding="utf-8")
+    return loads(text, source="<embedded paper set-up>")
+
+
+def _table(doc: dict, key: str, where: str, required: bool) -> dict:
+    if key not in doc:
+        if required:
+            raise ConfigError(f"{where}{key}", "missing section")
+        return {}
+    value = doc[key]
+    if not isinstance(value, dict):
+        raise ConfigError(f"{where}{key}", "expected a table")
+    return value
+
+
+def _unknown(table: dict, allowed, where: str) -> None:
+    for key in table:
+        if key not in allowed:
+            raise ConfigError(f"{where}.{key}" if where else key,
+                              f"unknown key; expected one of {', '.join(allowed)}")
+
+
+def _numbers(table: dict, spec: dict, where: str) -> dict:
+    out = {}
+    for key, (kind, required) in spec.items():
+        if key not in table:
+            if required:
+                raise ConfigError(f"{where}.{key}", "missing")
+            continue
+        try:
+            out[key] = to_si(table[key], kind)
+        except ValueError as err:
+            raise ConfigError(f"{where}.{key}", str(err)) from None
+    return out
+
+
+def _string(table: dict, key: str, where: str, default: str | None = None) -> str:
+    if key not in table:
+        if default is None:
+            raise ConfigError(f"{where}.{key}", "missing")
+        return default
+    value = table[key]
+    if not isinstance(value, str):
+        raise ConfigError(f"{where}.{key}", f"expected a string, got {value!r}")
+    return value
+
+
+def _bool(table: dict, key: str, where: str) -> bool:
+    value = table.get(key, False)
+    if not isinstance(value, bool):
+        raise ConfigError(f"{where}.{key}", f"expected true or false, got {value!r}")
+    return value
+
+
+def _build(doc: dict) -> PiezoBeam:
+    _unknown(doc, _TOP, "")
+    beam_t = _table(doc, "beam", "", True)
+    _unknown(beam_t, (*_BEAM, "left", "right", "allow_rigid_modes"), "beam")
+    beam = Beam(
+        **_numbers(beam_t, _BEAM, "beam"),
+        left=_string(beam_t, "left", "beam", "clamped"),
+        right=_string(beam_t, "right", "beam", "free"),
+    )
+    materials = []
+    for name, mt in _table(doc, "materials", "", False).items():
+        where = f"materials.{name}"
+        if not isinstance(mt, dict):
+            raise ConfigError(where, "expected a table")
+        _unknown(mt, _MATERIAL, where)
+        materials.append(Material(name, **_numbers(mt, _MATERIAL, where)))
+    raw_patches = doc.get("patches", [])
+    if not isinstance(raw_patches, list):
+        raise ConfigError("patches", "expected an array of tables ([[patches]])")
+    patches = []
+    for i, pt in enumerate(raw_patches):
+        where = f"patches[{i}]"
+        if not isinstance(pt, dict):
+            raise ConfigError(where, "expected a table")
+        _unknown(pt, (*_PATCH, "material", "faces", "polarity"), where)
+        polarity = pt.get("polarity", 1)
+        if isinstance(polarity, bool) or polarity not in (1, -1):
+            raise ConfigError(f"{where}.polarity", f"must be 1 or -1, got {polarity!r}")
+        patches.append(Patch(
+            **_numbers(pt, _PATCH, where),
+            material=_string(pt, "material", where),
+            faces=_string(pt, "faces", where, "both"),
+            polarity=int(polarity),
+        ))
+    damping_t = _table(doc, "damping", "", False)
+    _unknown(damping_t, _DAMPING, "damping")
+    measurement_t = _table(doc, "measurement", "", False)
+    _unknown(measurement_t, ("point",), "measurement")
+    point = _numbers(measurement_t, {"point": ("length", False)}, "measurement").get("point")
+    return PiezoBeam(
+        beam=beam,
+        patches=tuple(patches),
+        materials=tuple(materials),
+        damping=Damping(**_numbers(damping_t, _DAMPING, "damping")),
+        measurement_point=point,
+        convention=_string(doc, "convention", "", "consistent") if "convention" in doc else "consistent",
+        allow_rigid_modes=_bool(beam_t, "allow_rigid_modes", "beam"),
+    )
+
+
+def dumps(system: PiezoBeam) -> str:
+    """The fully resolved system as TOML (SI numbers, every key written)."""
+    b = system.beam
+    doc: dict = {"convention": system.convention}
+    doc["beam"] = {f.name: getattr(b, f.name) for f in fields(b)}
+    if system.allow_rigid_modes:
+        doc["beam"]["allow_rigid_modes"] = True
+    doc["materials"] = {
+        m.name: {f.name: getattr(m, f.name) for f in fields(m) if f.name != "name"}
+        for m in system.materials
+    }
+    doc["patches"] = []
+    for p in system.patches:
+        entry = {"start": p.start, "length": p.length, "thickness": p.thickness,
+                 "faces": p.faces, "material": p.material}
+        if p.width is not None:
+            entry["width"] = p.width
+        if p.polarity != 1:
+            entry["polarity"] = p.polarity
+        doc["patches"].append(entry)
+    doc["damping"] = {"alpha": system.damping.alpha, "beta": system.damping.beta}
+    if system.measurement_point is not None:
+        doc["measurement"] = {"point": system.measurement_point}
+    return tomli_w.dumps(doc)

@@ -1,0 +1,112 @@
+"""Non-linear constitutive law of the piezoceramic, eqs. (6)-(12).
+
+One source: the electric enthalpy density H(S, E) of eq. (8), stored as polynomial
+coefficients ``h[i, j]`` of ``S**i * E**j``.  Stress ``T = dH/dS`` and electric
+displacement ``D = -dH/dE`` (eq. 3) are derivatives of that one polynomial, so the
+integrability condition (10) holds by construction.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.polynomial import polynomial as P
+
+__all__ = ["Material", "EnthalpyPolynomial", "PASSIVE"]
+
+
+@dataclass(frozen=True)
+class Material:
+    """An elastic or piezoelectric material (SI units).
+
+    Parameters
+    ----------
+    name : str
+    density : float
+        rho, kg/m^3.
+    youngs_modulus : float
+        E_c^(0), Pa.
+    d31 : float
+        d31^(0), m/V.
+    youngs_modulus_1, youngs_modulus_2 : float
+        E_c^(1), E_c^(2) of eq. (6), Pa (the strain S is dimensionless).
+    d31_1, d31_2 : float
+        d31^(1), d31^(2) of eq. (7), m/V.
+    permittivity_33T : float
+        epsilon_33^T, F/m.
+    """
+
+    name: str
+    density: float
+    youngs_modulus: float
+    d31: float = 0.0
+    youngs_modulus_1: float = 0.0
+    youngs_modulus_2: float = 0.0
+    d31_1: float = 0.0
+    d31_2: float = 0.0
+    permittivity_33T: float = 0.0
+
+    @property
+    def gamma0(self) -> float:
+        """gamma_0 = E0 d0, eq. (9)."""
+        return self.youngs_modulus * self.d31
+
+    @property
+    def gamma1(self) -> float:
+        """gamma_1 = E0 d1 + E1 d0, eq. (9)."""
+        return self.youngs_modulus * self.d31_1 + self.youngs_modulus_1 * self.d31
+
+    @property
+    def gamma2(self) -> float:
+        """gamma_2 = E0 d2 + E2 d0 + E1 d1, eq. (9)."""
+        return (
+            self.youngs_modulus * self.d31_2
+            + self.youngs_modulus_2 * self.d31
+            + self.youngs_modulus_1 * self.d31_1
+        )
+
+    @property
+    def nu0(self) -> float:
+        """nu_0 = eps33T - d0^2 E0, eq. (9)."""
+        return self.permittivity_33T - self.d31**2 * self.youngs_modulus
+
+    @property
+    def is_piezoelectric(self) -> bool:
+        return self.d31 != 0.0 or self.d31_1 != 0.0 or self.d31_2 != 0.0
+
+    def enthalpy(self) -> "EnthalpyPolynomial":
+        """The enthalpy density (8) of this material."""
+        h = np.zeros((5, 3))
+        h[2, 0] = 0.5 * self.youngs_modulus
+        h[3, 0] = self.youngs_modulus_1 / 3.0
+        h[4, 0] = 0.25 * self.youngs_modulus_2
+        h[1, 1] = -self.gamma0
+        h[2, 1] = -0.5 * self.gamma1
+        h[3, 1] = -self.gamma2 / 3.0
+        h[0, 2] = -0.5 * self.nu0
+        return EnthalpyPolynomial(h)
+
+
+PASSIVE = None  # marker: a layer without electric field
+
+
+@dataclass(frozen=True, eq=False)
+class EnthalpyPolynomial:
+    """H(S, E) = sum_ij h[i, j] S**i E**j, in J/m^3.
+
+    ``stress`` and ``displacement`` are its derivatives (eq. 3).
+    """
+
+    h: np.ndarray
+
+    def __call__(self, S, E):
+        return P.polyval2d(S, E, self.h)
+
+    def stress(self, S, E):
+        """T = dH/dS, eq. (11)."""
+        return P.polyval2d(S, E, P.polyder(self.h, axis=0))
+
+    def displacement(self, S, E):
+        """D = -dH/dE, eq. (12) (with S**3 in the last term)."""
+        return -P.polyval2d(S, E, P.polyder(self.h, axis=1))

@@ -1,0 +1,178 @@
+"""Cross-sections and the section law: the enthalpy integrated over the thickness.
+
+At any x the section is a stack of layers: the beam (-h_b/2 <= z <= h_b/2) and the
+piezoceramic layers bonded on its faces.  With S = -zeta kappa (kappa = w'', zeta
+measured from the section's neutral axis) and E_z = s U / h_c in a piezo layer of
+thickness h_c and field sign s, integrating the enthalpy polynomial
+``H = sum h_ij S^i E^j`` over the section gives, per unit length,
+
+    H_L(kappa, U) = sum_ij a_ij kappa^i U^j,
+    a_ij = sum_layers h_ij (-1)^i I_i (s / h_c)^j,   I_n = b * int zeta^n dzeta,
+
+which is eq. (16) for any layout.  The bending moment is M = dH_L/dkappa:
+
+    M = EI kappa + Q kappa^2 + C kappa^3 + U (Gamma0 + Gamma1 kappa + Gamma2 kappa^2).
+
+The neutral axis z_n is where the axial force of the linear law vanishes under pure
+bending: sum_layers E0 b int (z - z_n) dz = 0.  For a section symmetric about the
+mid-plane z_n = 0 and Q = Gamma1 = 0 (the E1 and gamma1 terms cancel, section 7).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+from numpy.polynomial import polynomial as P
+
+from .convention import CONSISTENT, Convention, convention as _convention
+from .material import Material
+from .model import PiezoBeam
+
+__all__ = ["Layer", "Section", "Segment", "segments", "section_at"]
+
+
+@dataclass(frozen=True)
+class Layer:
+    """A layer z_bottom <= z <= z_top (z from the beam's mid-plane) of one material.
+
+    ``field_sign`` is s in E_z = s U / thickness: 0 for a passive layer (the beam).
+    """
+
+    z_bottom: float
+    z_top: float
+    width: float
+    material: Material
+    field_sign: int = 0
+
+    @property
+    def thickness(self) -> float:
+        return self.z_top - self.z_bottom
+
+    def moment_of_area(self, n: int, z_ref: float = 0.0) -> float:
+        """I_n = width * int (z - z_ref)^n dz over the layer."""
+        lo, hi = self.z_bottom - z_ref, self.z_top - z_ref
+        return self.width * (hi ** (n + 1) - lo ** (n + 1)) / (n + 1)
+
+
+@dataclass(frozen=True, eq=False)
+class Section:
+    """A layered cross-section and its section law.
+
+    Attributes
+    ----------
+    layers : tuple of Layer
+    convention : Convention
+    """
+
+    layers: tuple[Layer, ...]
+    convention: Convention = CONSISTENT
+
+    @cached_property
+    def neutral_axis(self) -> float:
+        """z_n, m from the beam's mid-plane."""
+        ea = sum(l.material.youngs_modulus * l.moment_of_area(0) for l in self.layers)
+        es = sum(l.material.youngs_modulus * l.moment_of_area(1) for l in self.layers)
+        return es / ea
+
+    @cached_property
+    def rho_A(self) -> float:
+        """Mass per unit length, kg/m."""
+        return sum(l.material.density * l.moment_of_area(0) for l in self.layers)
+
+    @cached_property
+    def law(self) -> np.ndarray:
+        """a[i, j], shape (5, 3): H_L = sum a_ij kappa^i U^j per unit length, J/m."""
+        a = np.zeros((5, 3))
+        zn = self.neutral_axis
+        for layer in self.layers:
+            h = self.convention.enthalpy(layer.material).h
+            if layer.field_sign == 0:
+                h = h[:, :1]
+            for i in range(h.shape[0]):
+                moment = (-1.0) ** i * layer.moment_of_area(i, zn)
+                for j in range(h.shape[1]):
+                    a[i, j] += h[i, j] * moment * (layer.field_sign / layer.thickness) ** j
+        return a
+
+    @cached_property
+    def moment_law(self) -> np.ndarray:
+        """m[n, j], shape (4, 3): M = dH_L/dkappa = sum m_nj kappa^n U^j."""
+        return P.polyder(self.law, axis=0)
+
+    @property
+    def EI(self) -> float:
+        """Bending stiffness EI = sum E0 I_2 about the neutral axis, N m^2."""
+        return self.moment_law[1, 0]
+
+    @property
+    def is_active(self) -> bool:
+        return any(l.field_sign != 0 for l in self.layers)
+
+    def enthalpy(self, kappa, U):
+        """H_L(kappa, U), J/m."""
+        return P.polyval2d(kappa, U, self.law)
+
+    def moment(self, kappa, U):
+        """Bending moment M = dH_L/dkappa, N m."""
+        return P.polyval2d(kappa, U, self.moment_law)
+
+    def tangent(self, kappa, U):
+        """dM/dkappa, N m^2."""
+        return P.polyval2d(kappa, U, P.polyder(self.moment_law, axis=0))
+
+    @cached_property
+    def piezo_fibre(self) -> float:
+        """Largest |zeta| within a piezo layer (0 if none): strain = piezo_fibre * |kappa|."""
+        zn = self.neutral_axis
+        return max(
+            (max(abs(l.z_top - zn), abs(l.z_bottom - zn)) for l in self.layers if l.field_sign != 0),
+            default=0.0,
+        )
+
+
+@dataclass(frozen=True, eq=False)
+class Segment:
+    """x0 <= x <= x1 with a uniform section."""
+
+    x0: float
+    x1: float
+    section: Section
+
+    @property
+    def length(self) -> float:
+        return self.x1 - self.x0
+
+
+def section_at(system: PiezoBeam, x: float, conv: Convention | str | None = None) -> Section:
+    """The section of ``system`` at x (patches covering x, edges excluded)."""
+    if conv is None:
+        conv = system.convention
+    if isinstance(conv, str):
+        conv = _convention(conv)
+    beam = system.beam
+    half = 0.5 * beam.thickness
+    layers = [Layer(-half, half, beam.width, beam.material)]
+    for p in system.patches:
+        if not (p.start < x < p.end):
+            continue
+        width = beam.width if p.width is None else p.width
+        mat = system.material(p.material)
+        for face in p.layer_faces():
+            if face == "top":
+                layers.append(Layer(half, half + p.thickness, width, mat, p.polarity))
+            else:
+                layers.append(Layer(-half - p.thickness, -half, width, mat, -p.polarity))
+    return Section(tuple(layers), conv)
+
+
+def segments(system: PiezoBeam, conv: Convention | str | None = None) -> tuple[Segment, ...]:
+    """The beam cut into uniform segments at every patch edge, left to right."""
+    cuts = {0.0, system.beam.length}
+    for p in system.patches:
+        cuts.update((p.start, min(p.end, system.beam.length)))
+    xs = sorted(cuts)
+    tol = 1e-12 * system.beam.length
+    xs = [x for i, x in enumerate(xs) if i == 0 or x - xs[i - 1] > tol]
+    return tuple(Segment(a, b, section_at(system, 0.5 * (a + b), conv)) for a, b in zip(xs, xs[1:]))
