@@ -1,0 +1,120 @@
+"""The section law against an independent symbolic integration of the enthalpy (8)."""
+
+import numpy as np
+import pytest
+import sympy as sp
+
+from piezobeam.system import (CONSISTENT, PAPER, Beam, Damping, Material, Patch, PiezoBeam,
+                              default_system, paper_to_consistent, section_at, segments)
+
+PIC = Material("P", 7790.0, 6.67e10, -2.1e-10, 3.1e9, -1.4e18, -3.7e-8, -0.036, 2.1e-8)
+
+
+def symbolic_law(layers, zn):
+    """H_L(kappa, U) by integrating (8) over z with sympy; layers: (z0, z1, b, mat, s)."""
+    k, U, z = sp.symbols("kappa U z", real=True)
+    total = 0
+    for z0, z1, b, m, s in layers:
+        S = -(z - zn) * k
+        if s == 0:
+            H = sp.Rational(1, 2) * sp.nsimplify(m.youngs_modulus) * S**2
+        else:
+            E = s * U / sp.nsimplify(z1 - z0)
+            g0, g1, g2 = (sp.nsimplify(v) for v in (m.gamma0, m.gamma1, m.gamma2))
+            E0, E1, E2 = (sp.nsimplify(v) for v in (m.youngs_modulus, m.youngs_modulus_1, m.youngs_modulus_2))
+            H = (E0 * S**2 / 2 + E1 * S**3 / 3 + E2 * S**4 / 4 - g0 * S * E - g1 * S**2 * E / 2
+                 - g2 * S**3 * E / 3 - sp.nsimplify(m.nu0) * E**2 / 2)
+        total += sp.nsimplify(b) * sp.integrate(sp.expand(H), (z, sp.nsimplify(z0), sp.nsimplify(z1)))
+    poly = sp.Poly(sp.expand(total), k, U)
+    a = np.zeros((5, 3))
+    for (i, j), c in poly.terms():
+        a[i, j] = float(c)
+    return a
+
+
+def one_sided(faces="top", shift=0.0):
+    beam = Beam(0.4, 0.025, 0.003, 7800.0, 2.089e11)
+    patches = [Patch(0.165, 0.07, 0.001, "P", faces)]
+    if shift:
+        patches = [Patch(0.165, 0.07, 0.001, "P", "top"), Patch(0.165 + shift, 0.07, 0.0005, "P", "bottom")]
+    return PiezoBeam(beam, tuple(patches), (PIC,), Damping())
+
+
+@pytest.mark.parametrize("faces", ["top", "bottom", "both"])
+def test_law_matches_symbolic_integration(faces):
+    system = one_sided(faces)
+    sec = section_at(system, 0.2)
+    zn = sec.neutral_axis
+    layers = [(l.z_bottom, l.z_top, l.width, l.material, l.field_sign) for l in sec.layers]
+    ref = symbolic_law(layers, sp.nsimplify(zn))
+    scale = np.abs(ref).max(axis=None)
+    np.testing.assert_allclose(sec.law, ref, rtol=1e-9, atol=1e-12 * np.abs(ref[np.nonzero(ref)]).min())
+    assert scale > 0
+
+
+def test_neutral_axis_makes_axial_force_vanish():
+    sec = section_at(one_sided("top"), 0.2)
+    zn = sec.neutral_axis
+    assert zn > 0
+    force = sum(l.material.youngs_modulus * l.moment_of_area(1, zn) for l in sec.layers)
+    assert abs(force) < 1e-12 * sec.EI
+
+
+def test_symmetric_section_has_no_even_terms_and_paper_coefficients():
+    sec = section_at(default_system().with_convention("consistent"), 0.2)
+    m = sec.moment_law
+    assert sec.neutral_axis == 0.0
+    assert m[2, 0] == 0 and m[1, 1] == 0  # E1 and gamma1 terms cancel (section 7)
+    b, hb, hc = 0.025, 0.003, 0.001
+    mat = default_system().material("PIC151")
+    a1 = mat.youngs_modulus * b / 6 * ((hb / 2 + hc) ** 3 - (hb / 2) ** 3)
+    a3 = mat.youngs_modulus_2 * b / 20 * ((hb / 2 + hc) ** 5 - (hb / 2) ** 5)
+    b1 = mat.gamma0 * b / 2 * ((hb / 2 + hc) ** 2 - (hb / 2) ** 2)
+    b3 = mat.gamma2 * b / 12 * ((hb / 2 + hc) ** 4 - (hb / 2) ** 4)
+    EbIb = 2.089e11 * b * hb**3 / 12
+    assert sec.EI == pytest.approx(EbIb + 4 * a1, rel=1e-13)  # composite, not EbIb + 2 a1 of eq. (21)
+    assert m[3, 0] == pytest.approx(8 * a3, rel=1e-13)  # eq. (25): 8 a3 = 2/5 E2 b [...]
+    assert m[0, 1] == pytest.approx(2 * b1 / hc, rel=1e-13)
+    assert m[2, 1] == pytest.approx(6 * b3 / hc, rel=1e-13)
+
+
+def test_paper_convention_doubles_quartic_and_flips_gamma2():
+    s = default_system()
+    cons = section_at(s.with_convention("consistent"), 0.2).moment_law
+    pap = section_at(s.with_convention("paper"), 0.2).moment_law
+    assert pap[3, 0] == pytest.approx(2 * cons[3, 0])
+    assert pap[2, 1] == pytest.approx(-cons[2, 1])
+    assert pap[1, 0] == cons[1, 0] and pap[0, 1] == cons[0, 1]
+
+
+@pytest.mark.parametrize("system", [default_system(), one_sided("top"), one_sided(shift=0.02)],
+                         ids=["symmetric", "one-sided", "shifted"])
+def test_conversion_maps_paper_onto_consistent_exactly(system):
+    converted = system.with_convention("consistent").with_materials(
+        *(paper_to_consistent(m) for m in system.materials))
+    for a, b in zip(segments(system.with_convention("paper")), segments(converted)):
+        np.testing.assert_allclose(a.section.moment_law, b.section.moment_law, rtol=1e-12, atol=1e-300)
+
+
+def test_converted_table2_value():
+    m = paper_to_consistent(default_system().material("PIC151"))
+    assert m.youngs_modulus_2 == pytest.approx(-2.8e18)
+    assert m.d31_2 == pytest.approx(0.0227, abs=5e-5)
+
+
+def test_shifted_patches_give_quadratic_terms():
+    segs = segments(one_sided(shift=0.02))
+    assert len(segs) == 5
+    overlap_free = [s for s in segs if len(s.section.layers) == 2]
+    assert all(s.section.moment_law[2, 0] != 0 for s in overlap_free)
+
+
+def test_enthalpy_derivatives_consistent():
+    h = PIC.enthalpy()
+    S, E, d = 3e-4, 2e4, 1e-9
+    assert h.stress(S, E) == pytest.approx((h(S + d, E) - h(S - d, E)) / (2 * d), rel=1e-6)
+    dE = 1e-2
+    assert h.displacement(S, E) == pytest.approx(-(h(S, E + dE) - h(S, E - dE)) / (2 * dE), rel=1e-6)
+    # eq. (12) with S^3 in its last term
+    g0, g1, g2 = PIC.gamma0, PIC.gamma1, PIC.gamma2
+    assert h.displacement(S, E) == pytest.approx(g0 * S + g1 * S**2 / 2 + g2 * S**3 / 3 + PIC.nu0 * E)
