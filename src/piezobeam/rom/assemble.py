@@ -79,7 +79,8 @@ def _shape_basis(system: PiezoBeam, basis: str, count: int, modal):
     return exact_modes(source, count)
 
 
-def reduced_model(system: PiezoBeam, modes=(0,), basis: str = "piezo", modal=None) -> ReducedModel:
+def reduced_model(system: PiezoBeam, modes=(0,), basis: str = "piezo", modal=None,
+                  quadrature_points: int = 8) -> ReducedModel:
     """The n-mode Ritz model of ``system`` (eq. 25).
 
     Parameters
@@ -94,6 +95,8 @@ def reduced_model(system: PiezoBeam, modes=(0,), basis: str = "piezo", modal=Non
     modal : ModalResult, optional
         Precomputed modes of the chosen basis (must hold at least max(modes) + 1 modes);
         saves the modal analysis when only material parameters change.
+    quadrature_points : int
+        Gauss points per quadrature cell (cells of half the quartic products' wavelength).
 
     Returns
     -------
@@ -114,7 +117,7 @@ def reduced_model(system: PiezoBeam, modes=(0,), basis: str = "piezo", modal=Non
         raise ValueError(f"modal result holds {len(modal.omega)} modes, mode index {idx.max()} requested")
     segs = segments(system)
     wavenumber = _wavenumber(segs, float(np.max(modal.omega[idx])))
-    quad = Quadrature.over(segs, wavenumber)
+    quad = Quadrature.over(segs, wavenumber, quadrature_points)
 
     def shapes(x, derivative=0):
         return modal.shapes(np.asarray(x, dtype=float), derivative)[idx]

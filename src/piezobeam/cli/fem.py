@@ -1,0 +1,131 @@
+"""``piezobeam fem``: the finite-element model of section 6 (modes, forced response)."""
+
+from __future__ import annotations
+
+import math
+
+import click
+
+from ..errors import PiezobeamError
+from ..fem import FEModel, amplitude_curve, fe_modes
+from .common import emit_json, json_option, plot_option, progress, quantity, resolve_system, system_argument
+
+__all__ = ["command"]
+
+
+def _elements_option(f):
+    return click.option("--elements", type=int, default=None,
+                        help="Total number of elements, spread over the segments in proportion to "
+                             "length; default: the paper's mesh (3 per patch, 10 elsewhere).")(f)
+
+
+@click.group("fem")
+def command():
+    """Cubic Hermite beam elements on the same enthalpy (independent check of the Ritz model)."""
+
+
+@command.command("modes")
+@system_argument
+@_elements_option
+@click.option("--count", type=int, default=5, show_default=True, help="Number of modes.")
+@json_option
+@plot_option
+def modes(file, elements, count, as_json, plot_path):
+    """Natural frequencies of the FE model (short-circuited electrodes)."""
+    system = resolve_system(file)
+    result = fe_modes(FEModel.from_system(system, elements=elements), count=count)
+    if not result.success:
+        raise PiezobeamError(result.message)
+    if plot_path is not None:
+        result.plot().figure.savefig(plot_path, dpi=150)
+    if as_json:
+        emit_json({"frequencies_hz": result.frequencies_hz, "elements": result.elements})
+        return
+    click.echo(f"FE model: {result.elements} elements, {result.model.n} DOFs")
+    for k, f in enumerate(result.frequencies_hz, start=1):
+        click.echo(f"{k:4d} {f:14.6f} Hz")
+
+
+@command.command("response")
+@system_argument
+@click.option("--frequency", type=quantity("frequency"), default=None,
+              help="Excitation frequency, Hz; default: the FE model's first natural frequency.")
+@click.option("--voltage", "voltages", type=quantity("voltage"), multiple=True, required=True,
+              help="Voltage amplitude U0, V (repeat for several).")
+@click.option("--point", type=quantity("length"), default=None,
+              help="Output point x, m or with a unit ('370 mm'); default: the system's.")
+@_elements_option
+@click.option("--periods", type=int, default=200, show_default=True,
+              help="Most periods integrated per run.")
+@click.option("--steps", type=int, default=200, show_default=True, help="Newmark steps per period.")
+@click.option("--richardson/--no-richardson", default=True, show_default=True,
+              help="Repeat with twice the steps and extrapolate to dt -> 0.")
+@click.option("--convention", type=click.Choice(["consistent", "paper"]), default=None,
+              help="Read the non-linear parameters under this convention (default: the file's).")
+@json_option
+@plot_option
+def response(file, frequency, voltages, point, elements, periods, steps, richardson, convention,
+             as_json, plot_path):
+    """Steady-state response by Newmark time integration of the non-linear FE model.
+
+    Prints the fundamental amplitude at the point, the peak deflection, the 2nd and 3rd
+    harmonics, the peak ceramic strain and whether the integration settled.
+    """
+    system = resolve_system(file, convention)
+    for u in voltages:
+        if not (math.isfinite(u) and u >= 0):
+            raise PiezobeamError(f"--voltage: must not be negative, got {u:g} V")
+    model = FEModel.from_system(system, elements=elements)
+    with progress(len(voltages), "time integration", enabled=not as_json) as advance:
+        results = amplitude_curve(model, frequency, voltages, point, periods=periods,
+                                  steps_per_period=steps, richardson=richardson, progress=advance)
+    for r in results:
+        if not r.success:
+            raise PiezobeamError(f"at {r.voltage_v:g} V, {r.frequency_hz:g} Hz: {r.message}")
+    points = [_record(r) for r in results]
+    if plot_path is not None:
+        _plot(results, plot_path)
+    if as_json:
+        emit_json({"points": points, "elements": model.mesh.n_elements, "point_m": results[0].point,
+                   "convention": system.convention})
+        return
+    _print(model, system, results)
+
+
+def _record(r) -> dict:
+    return {
+        "voltage_v": r.voltage_v,
+        "frequency_hz": r.frequency_hz,
+        "amplitude_m": [r.amplitude_m],
+        "stable": [True if r.settled else None],
+        "peak_m": r.peak_m,
+        "harmonics": r.harmonics,
+        "peak_strain": [r.peak_strain],
+        "settled": r.settled,
+        "periods": r.periods,
+        "time_step_error_m": r.time_step_error_m,
+    }
+
+
+def _print(model, system, results):
+    first = results[0]
+    click.echo(f"FE model: {model.mesh.n_elements} elements, x = {first.point:g} m, "
+               f"{first.frequency_hz:.6g} Hz, convention {system.convention}")
+    click.echo(f"{'voltage V':>10} {'amplitude m':>12} {'peak m':>11} {'2nd m':>10} {'3rd m':>10} "
+               f"{'peak strain':>11}  state")
+    for r in results:
+        state = "settled" if r.settled else f"not settled ({r.periods} periods)"
+        click.echo(f"{r.voltage_v:10.4g} {r.amplitude_m:12.5e} {r.peak_m:11.4e} {r.harmonics['2']:10.3e} "
+                   f"{r.harmonics['3']:10.3e} {r.peak_strain:11.3e}  {state}")
+
+
+def _plot(results, path):
+    if len(results) == 1:
+        results[0].plot().savefig(path, dpi=150)
+        return
+    from ..fem.plots import plot_amplitudes
+
+    ax = plot_amplitudes([r.voltage_v for r in results], [r.amplitude_m for r in results],
+                         marker="o", ms=4)
+    ax.set_title(f"FE response at {results[0].frequency_hz:.5g} Hz, x = {results[0].point:g} m")
+    ax.figure.savefig(path, dpi=150)

@@ -1,0 +1,100 @@
+"""``piezobeam identify``: fit non-linear material parameters to measured curves."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import click
+
+from ..errors import PiezobeamError
+from ..identify import LOSSES, PARAMETERS, RESIDUALS, fit, read_measurements
+from ..identify.parameters import check_names
+from ..system import dumps
+from .common import emit_json, json_option, plot_option, progress, quantity, resolve_system
+
+__all__ = ["command"]
+
+
+@click.command("identify")
+@click.argument("data", nargs=-1, required=True, type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--config", "config", type=click.Path(dir_okay=False, path_type=Path),
+              help="System file (TOML); default: the paper's set-up.")
+@click.option("--fit", "names", required=True, metavar="P1,P2,...",
+              help=f"Parameters to fit, comma-separated: {', '.join(PARAMETERS)}.")
+@click.option("--material", help="Material whose parameters are fitted (default: the only piezo material).")
+@click.option("--point", type=quantity("length", minimum=0),
+              help="Measurement point for files without a point column (default: the system's).")
+@click.option("--loss", type=click.Choice(LOSSES), default="linear", show_default=True,
+              help="Robust loss of least squares.")
+@click.option("--f-scale", type=float, default=0.05, show_default=True,
+              help="Inlier residual scale of a robust loss.")
+@click.option("--residuals", type=click.Choice(RESIDUALS), default="relative", show_default=True,
+              help="Relative (default) or absolute residuals.")
+@click.option("--starts", type=click.IntRange(1, 10_000), default=8, show_default=True,
+              help="Starting points (the start and log-spread points around it).")
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the spread.")
+@click.option("--calibrate-frequency", is_flag=True,
+              help="Also fit a frequency scale (stiffness scaled) to the resonance.")
+@click.option("--natural-frequency", type=quantity("frequency", minimum=0, strictly=True),
+              metavar="HZ", help="Calibrate the first curve's mode to this natural frequency.")
+@click.option("--convention", type=click.Choice(["consistent", "paper"]),
+              help="Override the system file's convention.")
+@click.option("--validate", "validate_paths", multiple=True, type=click.Path(dir_okay=False, path_type=Path),
+              help="Predict the curves of this file with the fitted system (repeatable).")
+@click.option("--validation-plot", type=click.Path(dir_okay=False, path_type=Path),
+              help="Write the validation figure to this file.")
+@click.option("--write-config", type=click.Path(dir_okay=False, path_type=Path), metavar="OUT.toml",
+              help="Write the fitted system as a TOML file.")
+@json_option
+@plot_option
+def command(data, config, names, material, point, loss, f_scale, residuals, starts, seed,
+            calibrate_frequency, natural_frequency, convention, validate_paths, validation_plot,
+            write_config, as_json, plot_path):
+    """Fit material parameters to measured curves DATA.csv ... (docs/identification.md).
+
+    Each file holds amplitude-vs-voltage curves, resonance backbones or frequency sweeps
+    (columns voltage_V, frequency_Hz, amplitude_mm, point_mm, optional curve, kind, mode).
+    The result states which parameters the data determine individually and which only in
+    combination.
+    """
+    fit_names = check_names(names)
+    if calibrate_frequency and natural_frequency is not None:
+        raise PiezobeamError("give either --calibrate-frequency or --natural-frequency, not both")
+    system = resolve_system(config, convention)
+    default_point = point if point is not None else system.measurement_point
+    curves = read_measurements(*data, point=default_point)
+    checks = [c for p in validate_paths for c in read_measurements(p, point=default_point)]
+    with progress(starts, "fitting", enabled=not as_json) as advance:
+        result = fit(system, curves, fit_names, material=material, loss=loss, f_scale=f_scale,
+                     residuals=residuals, starts=starts, seed=seed,
+                     calibrate_frequency=calibrate_frequency, natural_frequency_hz=natural_frequency,
+                     progress=advance)
+    validations = [result.validate(c) for c in checks]
+    if write_config is not None:
+        write_config.write_text(dumps(result.system), encoding="utf-8")
+    if plot_path is not None:
+        result.plot().savefig(plot_path, dpi=150)
+    if validation_plot is not None and validations:
+        _validation_figure(validations).savefig(validation_plot, dpi=150)
+    if as_json:
+        out = result.to_dict()
+        out["validation"] = [{"curve": v.curve.name, "mode": v.mode, "points": len(v.curve),
+                              "rms_relative_error": v.rms_relative_error} for v in validations]
+        emit_json(out)
+        return
+    click.echo(result.summary())
+    for v in validations:
+        click.echo(f"validation: {v.curve.name} (mode {v.mode}, {len(v.curve)} points): "
+                   f"rms relative error {100 * v.rms_relative_error:.2f} %")
+    if write_config is not None:
+        click.echo(f"fitted system written to {write_config}")
+
+
+def _validation_figure(validations):
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(len(validations), 1, figsize=(6.4, 4 * len(validations)), squeeze=False)
+    for v, ax in zip(validations, axes[:, 0]):
+        v.plot(ax)
+    fig.tight_layout()
+    return fig

@@ -1,0 +1,115 @@
+"""``piezobeam response``: single-harmonic steady states at one frequency and given voltages."""
+
+from __future__ import annotations
+
+import math
+
+import click
+import numpy as np
+
+from ..hb import amplitude_vs_voltage, harmonic_balance
+from ..hb.mode import MAX_MODE, mode_oscillator
+from .common import emit_json, json_option, plot_option, progress, quantity, resolve_system, system_argument
+
+__all__ = ["command", "mode_options", "setup_mode"]
+
+
+def mode_options(f):
+    """--point, --mode, --convention and --strain-limit, shared with ``frf``."""
+    f = click.option("--strain-limit", type=click.FloatRange(min=0, min_open=True), default=1e-4,
+                     show_default=True,
+                     help="Peak ceramic strain beyond which the material law is extrapolated.")(f)
+    f = click.option("--convention", type=click.Choice(["consistent", "paper"]), default=None,
+                     help="Read the non-linear parameters under this convention (default: the file's).")(f)
+    f = click.option("--mode", type=click.IntRange(1, MAX_MODE), default=1, show_default=True,
+                     help="Mode number K (1-based) whose single-mode equation (26) is solved.")(f)
+    f = click.option("--point", type=quantity("length"), default=None,
+                     help="Reporting point x, m or with a unit ('370 mm'); default: the system's.")(f)
+    return f
+
+
+def setup_mode(file, convention, mode, point):
+    """The system and the ModeOscillator of mode K (1-based) at the point."""
+    system = resolve_system(file, convention)
+    return system, mode_oscillator(system, mode - 1, point)
+
+
+def header(setup, system) -> str:
+    return (f"mode {setup.mode + 1} (linear {setup.natural_frequency_hz:.6g} Hz), x = {setup.point:g} m, "
+            f"convention {system.convention}")
+
+
+def _fmt(value, spec):
+    return format(value, spec) if math.isfinite(value) else "n/a"
+
+
+def _point_record(states, i, setup):
+    n = int(states.count[i])
+    A = states.amplitude_at_point[i, :n]
+    return {
+        "voltage_v": float(states.voltage[i]),
+        "frequency_hz": float(states.omega[i]) / (2 * math.pi),
+        "amplitude_m": A,
+        "stable": states.stable[i, :n],
+        "peak_strain": states.peak_strain[i, :n],
+    }
+
+
+def _print_points(points, strain_limit):
+    click.echo(f"{'voltage V':>10} {'frequency Hz':>13} {'amplitude m':>12} {'stability':>9} {'peak strain':>12}")
+    for p in points:
+        if len(p["amplitude_m"]) == 0:
+            click.echo(f"{p['voltage_v']:10.4g} {p['frequency_hz']:13.6g}   no bounded single-harmonic "
+                       "steady state (the response runs away)")
+        for j, (a, st, s) in enumerate(zip(p["amplitude_m"], p["stable"], p["peak_strain"])):
+            lead = f"{p['voltage_v']:10.4g} {p['frequency_hz']:13.6g}" if j == 0 else " " * 24
+            flag = " (extrapolated)" if math.isfinite(s) and s > strain_limit else ""
+            click.echo(f"{lead} {a:12.4e} {'stable' if st else 'unstable':>9} {_fmt(s, '12.3e')}{flag}")
+
+
+@click.command("response")
+@system_argument
+@click.option("--frequency", type=quantity("frequency", minimum=0, strictly=True), default=None,
+              help="Excitation frequency, Hz; default: the linear natural frequency of the mode.")
+@click.option("--voltage", "voltages", type=quantity("voltage", minimum=0), multiple=True, required=True,
+              help="Voltage amplitude U0, V (repeat for several).")
+@mode_options
+@json_option
+@plot_option
+def command(file, frequency, voltages, point, mode, convention, strain_limit, as_json, plot_path):
+    """Steady-state response of mode K at one frequency (single-harmonic balance, eq. 31).
+
+    Prints every steady state (all branches, ascending): the fundamental-harmonic amplitude
+    at the point, its stability and the peak strain in the ceramic.
+    """
+    system, setup = setup_mode(file, convention, mode, point)
+    hz = setup.natural_frequency_hz if frequency is None else frequency
+    omega = 2 * math.pi * hz
+    osc = setup.oscillator
+    kw = dict(shape_at_point=setup.shape_at_point, strain_per_unit_p=setup.strain_per_unit_p)
+    points = []
+    with progress(len(voltages), "harmonic balance", enabled=not as_json) as advance:
+        for u in voltages:
+            points.append(_point_record(harmonic_balance(osc, omega, [u], **kw), 0, setup))
+            advance()
+    if plot_path is not None:
+        _plot(setup, omega, voltages, points, strain_limit, plot_path)
+    if as_json:
+        emit_json({"points": points, "mode": setup.mode + 1, "convention": system.convention,
+                   "point_m": setup.point, "natural_frequency_hz": setup.natural_frequency_hz,
+                   "strain_limit": strain_limit})
+        return
+    click.echo(header(setup, system))
+    _print_points(points, strain_limit)
+
+
+def _plot(setup, omega, voltages, points, strain_limit, path):
+    top = max(voltages)
+    sweep = np.linspace(0.0, top if top > 0 else 1.0, 301)
+    result = amplitude_vs_voltage(setup.oscillator, omega, sweep, shape_at_point=setup.shape_at_point,
+                                  strain_per_unit_p=setup.strain_per_unit_p, strain_limit=strain_limit,
+                                  amplitude_label=f"amplitude at x = {setup.point:g} m (m)")
+    ax = result.plot()
+    for p in points:
+        ax.plot([p["voltage_v"]] * len(p["amplitude_m"]), p["amplitude_m"], "o", color="C3", ms=4)
+    ax.figure.savefig(path, dpi=150)

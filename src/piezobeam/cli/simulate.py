@@ -1,0 +1,171 @@
+"""``piezobeam simulate``: time integration of the n-mode model (steady state or sweeps)."""
+
+from __future__ import annotations
+
+import math
+
+import click
+import numpy as np
+
+from ..errors import PiezobeamError, SolverError
+from .common import emit_json, json_option, plot_option, progress, quantity, resolve_system, system_argument
+
+__all__ = ["command"]
+
+_HARMONICS_SHOWN = 5
+_TABLE_ROWS = 12
+
+
+@click.command("simulate")
+@system_argument
+@click.option("--frequency", type=quantity("frequency", minimum=0, strictly=True), default=None,
+              help="Excitation frequency, Hz; default: the model's first natural frequency.")
+@click.option("--voltage", type=quantity("voltage", minimum=0), required=True, help="Voltage amplitude U0, V.")
+@click.option("--point", type=quantity("length"), default=None,
+              help="Output point x, m or with a unit ('370 mm'); default: the system's.")
+@click.option("--modes", type=click.IntRange(1, 12), default=1, show_default=True,
+              help="Number N of shape functions (modes 1..N, fully coupled, eq. 25).")
+@click.option("--basis", type=click.Choice(["piezo", "bare"]), default="piezo", show_default=True,
+              help="Shape functions: eigenfunctions of the patched beam or of the bare beam.")
+@click.option("--periods", type=click.IntRange(min=6), default=None,
+              help="Most excitation periods to reach the steady state (default: from the damping); "
+                   "with --sweep, the length of each sweep in periods.")
+@click.option("--sweep", "sweep_range", nargs=2, type=quantity("frequency", minimum=0, strictly=True),
+              default=None, metavar="FMIN FMAX",
+              help="Sweep slowly up from FMIN to FMAX and down again, each from a steady state.")
+@click.option("--rate", type=click.FloatRange(min=0, min_open=True), default=None,
+              help="Sweep rate |df/dt|, Hz/s (instead of --periods); default: quasi-static.")
+@click.option("--tol", type=click.FloatRange(min=0, max=1, min_open=True, max_open=True), default=1e-6,
+              show_default=True, help="Relative change of the fundamental over 5 periods that counts as settled.")
+@click.option("--convention", type=click.Choice(["consistent", "paper"]), default=None,
+              help="Read the non-linear parameters under this convention (default: the file's).")
+@json_option
+@plot_option
+def command(file, frequency, voltage, point, modes, basis, periods, sweep_range, rate, tol, convention,
+            as_json, plot_path):
+    """Integrate the N-mode model under U0 cos(Omega t) until it is periodic, or sweep.
+
+    Prints the fundamental-harmonic amplitude at the point, the peak |w| over a period and
+    the leading harmonics (multiples of Omega).  With --sweep, prints both sweep curves
+    (amplitude per excitation cycle against the instantaneous frequency) and their jumps.
+    """
+    from ..rom import reduced_model
+
+    system = resolve_system(file, convention)
+    x = _point(system, point)
+    model = reduced_model(system, modes=range(modes), basis=basis)
+    f1 = _first_frequency(model)
+    context = {"point_m": x, "modes": modes, "basis": basis, "convention": system.convention,
+               "voltage_v": voltage, "natural_frequency_hz": f1}
+    if sweep_range is not None:
+        _sweep(model, x, voltage, sweep_range, periods, rate, tol, context, as_json, plot_path)
+    else:
+        if rate is not None:
+            raise PiezobeamError("--rate applies to --sweep only")
+        hz = f1 if frequency is None else frequency
+        _steady(model, x, hz, voltage, periods, tol, context, as_json, plot_path)
+
+
+def _point(system, point) -> float:
+    x = system.default_point if point is None else point
+    if not 0.0 <= x <= system.beam.length:
+        raise PiezobeamError(f"--point: {x:g} m lies outside the beam (0 to {system.beam.length:g} m)")
+    return x
+
+
+def _first_frequency(model) -> float:
+    import scipy.linalg
+
+    lam = scipy.linalg.eigh(model.stiffness, model.mass, eigvals_only=True)
+    return math.sqrt(max(lam[0], 0.0)) / (2 * math.pi)
+
+
+def _reporter(advance):
+    shown = [0]
+
+    def report(done, total):
+        pct = int(100 * done / max(total, 1))
+        advance(pct - shown[0])
+        shown[0] = pct
+
+    return report
+
+
+def _header(context) -> str:
+    return (f"x = {context['point_m']:g} m, {context['modes']} mode(s), {context['basis']} basis, "
+            f"convention {context['convention']}, U0 = {context['voltage_v']:g} V "
+            f"(first natural frequency {context['natural_frequency_hz']:.6g} Hz)")
+
+
+def _steady(model, x, hz, voltage, periods, tol, context, as_json, plot_path) -> None:
+    from ..integrate import simulate
+
+    with progress(100, "time integration", enabled=not as_json) as advance:
+        result = simulate(model, x, hz, voltage, periods=periods, tol=tol, progress=_reporter(advance))
+    if not result.success:
+        raise SolverError(f"the response diverged at {hz:g} Hz, {voltage:g} V: {result.message[()]}")
+    if plot_path is not None:
+        result.plot().savefig(plot_path, dpi=150)
+    h = result.harmonics
+    record = {
+        "frequency_hz": hz, "amplitude_m": result.amplitude_m, "peak_m": result.peak_m,
+        "mean_m": h[0], "harmonics": {str(k): h[k] for k in range(1, _HARMONICS_SHOWN + 1)},
+        "settled": result.settled, "periods": result.periods_used, "relative_change": result.relative_change,
+        "peak_strain": result.peak_strain, "steps_per_period": result.steps_per_period,
+        "message": result.message[()], **context}
+    if as_json:
+        emit_json(record)
+        return
+    click.echo(_header(context))
+    click.echo(f"excitation {hz:.6g} Hz: {result.message[()]}")
+    click.echo(f"amplitude (fundamental) {float(result.amplitude_m):.6e} m, peak |w| {float(result.peak_m):.6e} m")
+    if math.isfinite(result.peak_strain):
+        click.echo(f"peak strain in the ceramic {float(result.peak_strain):.3e}")
+    click.echo("harmonics at the point (multiple of Omega: amplitude m, relative to the fundamental)")
+    a1 = float(result.amplitude_m)
+    for k in range(_HARMONICS_SHOWN + 1):
+        rel = h[k] / a1 if a1 > 0 else float("nan")
+        click.echo(f"  {k:>2}: {h[k]:.4e}  {rel:.3e}")
+
+
+def _sweep(model, x, voltage, sweep_range, periods, rate, tol, context, as_json, plot_path) -> None:
+    from ..integrate import sweep
+
+    fmin, fmax = sweep_range
+    if not fmin < fmax:
+        raise PiezobeamError(f"--sweep: FMIN must be below FMAX, got {fmin:g} Hz and {fmax:g} Hz")
+    with progress(100, "frequency sweep", enabled=not as_json) as advance:
+        result = sweep(model, x, voltage, fmin, fmax, periods=periods, rate=rate, tol=tol,
+                       progress=_reporter(advance))
+    for curve in (result.up, result.down):
+        if not curve.success:
+            raise SolverError(f"{curve.message} ({voltage:g} V, {fmin:g} to {fmax:g} Hz)")
+    if plot_path is not None:
+        result.plot().savefig(plot_path, dpi=150)
+    curves = {name: _curve_record(c) for name, c in (("sweep_up", result.up), ("sweep_down", result.down))}
+    if as_json:
+        emit_json({**curves, "rate_hz_per_s": result.rate_hz_per_s, "periods": result.periods,
+                   "steps_per_period": result.steps_per_period, **context})
+        return
+    click.echo(_header(context))
+    click.echo(f"sweeps of {result.periods} periods each at {result.rate_hz_per_s:.3g} Hz/s")
+    for name, curve in (("up", result.up), ("down", result.down)):
+        _print_curve(name, curve)
+
+
+def _curve_record(curve) -> dict:
+    f, before, after = curve.jump()
+    return {"frequency_hz": curve.frequency_hz, "amplitude_m": curve.amplitude_m, "peak_m": curve.peak_m,
+            "jump": {"frequency_hz": f, "from_m": before, "to_m": after},
+            "start_settled": curve.start_settled, "message": curve.message}
+
+
+def _print_curve(name, curve) -> None:
+    f, before, after = curve.jump()
+    i = int(np.argmax(curve.amplitude_m))
+    click.echo(f"sweep {name}: largest amplitude {curve.amplitude_m[i]:.4e} m at {curve.frequency_hz[i]:.6g} Hz; "
+               f"largest jump at {f:.6g} Hz from {before:.4e} m to {after:.4e} m")
+    rows = np.unique(np.linspace(0, curve.frequency_hz.size - 1, _TABLE_ROWS).round().astype(int))
+    click.echo(f"  {'frequency Hz':>13} {'amplitude m':>12} {'peak m':>12}")
+    for j in rows:
+        click.echo(f"  {curve.frequency_hz[j]:13.6g} {curve.amplitude_m[j]:12.4e} {curve.peak_m[j]:12.4e}")

@@ -1,0 +1,147 @@
+"""Ritz against finite elements: amplitude against voltage at one frequency (paper Fig. 5).
+
+:func:`compare` takes two curves already computed; :func:`ritz_vs_fe` computes both:
+the one-mode Ritz model (exact piezo-beam eigenfunction, eq. 26) solved by the
+single-harmonic balance of :mod:`piezobeam.hb`, and the FE model integrated in time
+(:func:`~piezobeam.fem.response.amplitude_curve`).  Where the Ritz balance has several
+steady states at a voltage, the stable one nearest the FE amplitude is compared.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import PiezobeamError
+from ..system import PiezoBeam
+from .model import FEModel
+from .modes import fe_modes
+from .response import FEResponse, amplitude_curve
+
+__all__ = ["Comparison", "compare", "ritz_vs_fe", "ritz_amplitudes"]
+
+
+@dataclass(frozen=True, eq=False)
+class Comparison:
+    """Two amplitude-voltage curves at one frequency and point.
+
+    Attributes
+    ----------
+    voltages : ndarray, shape (V,)
+        U0, V.
+    ritz, fe : ndarray, shape (V,)
+        Fundamental amplitudes, m (NaN where a method has no result).
+    relative_difference : ndarray, shape (V,)
+        (fe - ritz) / ritz.
+    frequency_hz, point : float
+    responses : list of FEResponse
+        The FE results behind ``fe`` (empty when the curves were given).
+    """
+
+    voltages: np.ndarray
+    ritz: np.ndarray
+    fe: np.ndarray
+    relative_difference: np.ndarray
+    frequency_hz: float = np.nan
+    point: float = np.nan
+    ritz_label: str = "Ritz, one mode (harmonic balance)"
+    fe_label: str = "FE (time integration)"
+    responses: list = field(default_factory=list, repr=False)
+
+    @property
+    def max_relative_difference(self) -> float:
+        """Largest |relative difference| where both curves have values (NaN if none)."""
+        d = np.abs(self.relative_difference[np.isfinite(self.relative_difference)])
+        return float(d.max()) if d.size else float("nan")
+
+    def plot(self, ax=None):
+        """Both curves against voltage (mm); returns the matplotlib Axes."""
+        from .plots import plot_comparison
+
+        return plot_comparison(self, ax=ax)
+
+
+def compare(voltages, ritz, fe, frequency_hz: float = np.nan, point: float = np.nan,
+            **labels) -> Comparison:
+    """A :class:`Comparison` of given curves.
+
+    Parameters
+    ----------
+    voltages, ritz, fe : array_like, shape (V,)
+        Voltages (V) and the two amplitude curves (m).
+
+    Examples
+    --------
+    >>> c = compare([10, 20], [1e-3, 2e-3], [1.01e-3, 1.98e-3])
+    >>> round(c.max_relative_difference, 3)
+    0.01
+    """
+    v, r, f = (np.asarray(a, dtype=float) for a in (voltages, ritz, fe))
+    if not (v.shape == r.shape == f.shape) or v.ndim != 1:
+        raise PiezobeamError(f"voltages, ritz and fe must be 1-D of equal length, got {v.shape}, "
+                             f"{r.shape}, {f.shape}")
+    with np.errstate(divide="ignore", invalid="ignore"):
+        rel = np.where(r != 0, (f - r) / r, np.where(f == 0, 0.0, np.nan))
+    return Comparison(v, r, f, rel, frequency_hz, point, **labels)
+
+
+def ritz_amplitudes(system: PiezoBeam, frequency: float, voltages, point: float, near=None) -> np.ndarray:
+    """One-mode Ritz amplitudes at ``point`` (m), shape (V,).
+
+    Every stable single-harmonic steady state is a candidate; the one nearest ``near``
+    (shape (V,), e.g. the FE amplitudes) is taken, else the largest.
+    """
+    from ..hb import harmonic_balance
+    from ..hb.mode import mode_oscillator
+
+    mode = mode_oscillator(system, 0, point)
+    voltages = np.asarray(voltages, dtype=float)
+    states = harmonic_balance(mode.oscillator, 2 * np.pi * frequency, voltages,
+                              shape_at_point=mode.shape_at_point)
+    amps = np.where(states.stable, states.amplitude_at_point, np.nan)
+    out = np.full(len(voltages), np.nan)
+    for i, row in enumerate(amps):
+        row = row[np.isfinite(row)]
+        if row.size == 0:
+            continue
+        if near is None or not np.isfinite(near[i]):
+            out[i] = row.max()
+        else:
+            out[i] = row[np.argmin(np.abs(row - near[i]))]
+    return out
+
+
+def ritz_vs_fe(system: PiezoBeam, frequency: float | None, voltages, point: float | None = None,
+               *, elements: int | None = None, progress=None, **fe_options) -> Comparison:
+    """Ritz and FE amplitude against voltage on the paper's mesh (or ``elements``).
+
+    Parameters
+    ----------
+    system : PiezoBeam
+    frequency : float or None
+        f, Hz; None for the FE first natural frequency.
+    voltages : array_like, shape (V,)
+    point : float, optional
+        Output point, m (the system's measurement point by default).
+    fe_options
+        Passed to :func:`~piezobeam.fem.response.fe_response`.
+
+    Examples
+    --------
+    >>> from piezobeam.system import default_system
+    >>> c = ritz_vs_fe(default_system(), 15.6, [5, 10, 20])   # doctest: +SKIP
+    >>> c.plot()                                              # doctest: +SKIP
+    """
+    model = FEModel.from_system(system, elements=elements)
+    if frequency is None:
+        frequency = float(fe_modes(model, count=1).frequencies_hz[0])
+    point = system.default_point if point is None else point
+    responses: list[FEResponse] = amplitude_curve(model, frequency, voltages, point,
+                                                  progress=progress, **fe_options)
+    fe = np.array([r.amplitude_m for r in responses])
+    ritz = ritz_amplitudes(system, frequency, voltages, point, near=fe)
+    c = compare(voltages, ritz, fe, frequency, point,
+                fe_label=f"FE, {model.mesh.n_elements} elements (time integration)")
+    return Comparison(c.voltages, c.ritz, c.fe, c.relative_difference, frequency, point,
+                      c.ritz_label, c.fe_label, responses)

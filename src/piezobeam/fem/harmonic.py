@@ -1,0 +1,234 @@
+"""Harmonic balance on the FE DOFs (alternating frequency-time), U = U0 cos(Omega t).
+
+q(t) = Q0 + sum_{h=1..H} (Qc_h cos h theta + Qs_h sin h theta), theta = Omega t.  The
+inertia and damping terms are balanced analytically; f_int(q(t), U(t)) is sampled at
+``samples`` points of a period and projected back (AFT), its Jacobian from K_T at the
+same points.  Newton's method with voltage continuation solves the balance.
+
+With ``time_step`` set, every harmonic's frequency h Omega in the inertia and damping
+terms is replaced by (2/dt) tan(h Omega dt / 2): the balance then describes the periodic
+orbit of the Newmark average-acceleration scheme with that step (on ``samples`` = steps
+per period), which is how :func:`~piezobeam.fem.response.fe_response` starts the time
+integration next to the orbit it converges to.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import PiezobeamError
+from .linear import harmonic_response
+from .model import FEModel
+
+__all__ = ["FEHarmonicBalance", "harmonic_balance"]
+
+
+@dataclass(frozen=True, eq=False)
+class FEHarmonicBalance:
+    """A harmonic-balance solution on the FE DOFs.
+
+    Attributes
+    ----------
+    coefficients : ndarray, shape (2H + 1, n)
+        Q0, Qc1, Qs1, ..., QcH, QsH (m and rad).
+    omega : float
+        Omega, rad/s.
+    voltage : float
+        U0, V.
+    frequencies : ndarray, shape (H,)
+        The circular frequencies used for the harmonics in the inertia/damping terms
+        (h Omega, or their Newmark-warped values).
+    success : bool
+    message : str
+    iterations : int
+    model : FEModel
+    """
+
+    coefficients: np.ndarray
+    omega: float
+    voltage: float
+    frequencies: np.ndarray
+    success: bool
+    message: str
+    iterations: int
+    model: FEModel = field(repr=False)
+
+    @property
+    def harmonics(self) -> int:
+        return (self.coefficients.shape[0] - 1) // 2
+
+    def state(self, t: float = 0.0) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """DOFs, velocities and accelerations, each shape (n,), at time t.
+
+        Derivatives use the balance's ``frequencies`` (Newmark-warped when it was solved
+        with a time step, so that the three are a state of that scheme's orbit).
+        """
+        X = self.coefficients
+        q, v, a = X[0].copy(), np.zeros_like(X[0]), np.zeros_like(X[0])
+        for h in range(1, self.harmonics + 1):
+            c, s = np.cos(h * self.omega * t), np.sin(h * self.omega * t)
+            w = self.frequencies[h - 1]
+            q += X[2 * h - 1] * c + X[2 * h] * s
+            v += w * (-X[2 * h - 1] * s + X[2 * h] * c)
+            a -= w * w * (X[2 * h - 1] * c + X[2 * h] * s)
+        return q, v, a
+
+    def harmonic_amplitudes(self, point: float) -> np.ndarray:
+        """Amplitudes of harmonics 0..H of w at ``point`` (m), shape (H + 1,)."""
+        w = (self.model.interpolation([point]) @ self.coefficients.T)[0]
+        return np.concatenate([[abs(w[0])], np.hypot(w[1::2], w[2::2])])
+
+    def amplitude(self, point: float) -> float:
+        """Amplitude of the fundamental of w at ``point``, m."""
+        return float(self.harmonic_amplitudes(point)[1])
+
+
+def harmonic_balance(model: FEModel, omega: float, voltage: float, harmonics: int = 3,
+                     samples: int | None = None, time_step: float | None = None,
+                     start: FEHarmonicBalance | None = None, tol: float = 1e-10,
+                     max_iterations: int = 20) -> FEHarmonicBalance:
+    """Solve the harmonic balance of the FE model at one frequency and voltage.
+
+    Parameters
+    ----------
+    model : FEModel
+    omega : float
+        Excitation circular frequency Omega, rad/s (> 0).
+    voltage : float
+        U0, V.
+    harmonics : int
+        H, the highest harmonic kept.
+    samples : int, optional
+        Time samples per period for the AFT; default max(32, 8 H).
+    time_step : float, optional
+        Balance the Newmark scheme with this step instead of the continuous equations.
+    start : FEHarmonicBalance, optional
+        Initial guess (same H); otherwise the linear response.  When Newton fails from it
+        the voltage is raised in smaller steps from the start's voltage (or from 0 V),
+        within a budget of Newton iterations.
+
+    Returns
+    -------
+    FEHarmonicBalance
+        ``success`` is False when Newton's method did not converge.
+
+    Examples
+    --------
+    >>> from piezobeam.system import default_system
+    >>> m = FEModel.from_system(default_system())
+    >>> hb = harmonic_balance(m, 2 * np.pi * 15.4, 50.0)     # doctest: +SKIP
+    >>> hb.amplitude(0.37)                                   # doctest: +SKIP
+    """
+    if not omega > 0:
+        raise PiezobeamError(f"the excitation frequency must be positive, got {omega!r} rad/s")
+    samples = samples or max(32, 8 * harmonics)
+    if samples <= 2 * harmonics:
+        raise PiezobeamError(f"{samples} samples cannot resolve {harmonics} harmonics")
+    balance = _Balance(model, omega, harmonics, samples, time_step)
+    if start is not None and start.harmonics == harmonics and start.success:
+        X, u = start.coefficients.copy(), start.voltage
+    else:
+        X, u = balance.linear_guess(voltage), voltage
+    X, u, ok, iterations = _continue(balance, X, u, voltage, tol, max_iterations)
+    if not ok and u == voltage:
+        X, u, ok, more = _continue(balance, np.zeros_like(X), 0.0, voltage, tol, max_iterations)
+        iterations += more
+    message = (f"converged in {iterations} Newton iterations" if ok
+               else f"Newton's method did not converge beyond {u:.6g} V")
+    return FEHarmonicBalance(X, omega, u, balance.frequencies, ok, message, iterations, model)
+
+
+def _continue(balance, X, u, voltage, tol, max_iterations, budget: int = 150):
+    """Newton at ``voltage`` from (X, u), halving the voltage step on failure.
+
+    Gives up after ``budget`` Newton iterations in all.
+    """
+    step, total = voltage - u, 0
+    while total < budget:
+        remaining = voltage - u
+        target = voltage if abs(step) >= abs(remaining) else u + step
+        X_new, ok, iterations = balance.newton(X, target, tol, max_iterations)
+        total += iterations
+        if ok:
+            X, u = X_new, target
+            if u == voltage:
+                return X, u, True, total
+            step *= 2.0
+        else:
+            if step == 0.0:
+                return X, u, False, total
+            step *= 0.5
+            if abs(step) < 1e-4 * max(abs(voltage), 1.0):
+                return X, u, False, total
+    return X, u, False, total
+
+
+class _Balance:
+    """Residual and Jacobian of the balance (unknowns X, shape (2H + 1, n))."""
+
+    def __init__(self, model: FEModel, omega: float, harmonics: int, samples: int, time_step):
+        self.model, self.H, self.n = model, harmonics, model.n
+        h = np.arange(1, harmonics + 1)
+        if time_step is None:
+            self.frequencies = h * omega
+        else:
+            self.frequencies = 2.0 / time_step * np.tan(0.5 * h * omega * time_step)
+        theta = 2 * np.pi * np.arange(samples) / samples
+        cols = [np.ones(samples)]
+        for k in h:
+            cols += [np.cos(k * theta), np.sin(k * theta)]
+        self.E = np.stack(cols, axis=1)  # (N, 2H + 1)
+        weights = np.full(2 * harmonics + 1, 2.0 / samples)
+        weights[0] = 1.0 / samples
+        self.P = self.E * weights  # projection: X_hat = P^T f(t)
+        self.cos_theta = np.cos(theta)
+        self.M, self.D = model.mass.toarray(), model.damping.toarray()
+        self.L = self._linear_block()
+
+    def _linear_block(self) -> np.ndarray:
+        m = 2 * self.H + 1
+        L = np.zeros((m, self.n, m, self.n))
+        for k, w in enumerate(self.frequencies, start=1):
+            c, s = 2 * k - 1, 2 * k
+            L[c, :, c, :] = L[s, :, s, :] = -w * w * self.M
+            L[c, :, s, :] = w * self.D
+            L[s, :, c, :] = -w * self.D
+        return L.reshape(m * self.n, m * self.n)
+
+    def linear_guess(self, voltage: float) -> np.ndarray:
+        X = np.zeros((2 * self.H + 1, self.n))
+        w = self.frequencies[0]
+        Q = voltage * _warped_harmonic(self.model, w)
+        X[1], X[2] = Q.real, -Q.imag
+        return X
+
+    def residual_jacobian(self, X: np.ndarray, voltage: float):
+        q = self.E @ X  # (N, n)
+        U = voltage * self.cos_theta
+        f = self.model.internal_force(q, U)
+        R = self.L @ X.ravel() + (self.P.T @ f).ravel()
+        Kt = self.model.tangent_dense(q, U)  # (N, n, n)
+        J = np.einsum("ka,kb,kij->aibj", self.P, self.E, Kt).reshape(self.L.shape)
+        return R, J + self.L
+
+    def newton(self, X: np.ndarray, voltage: float, tol: float, max_iterations: int):
+        for k in range(1, max_iterations + 1):
+            R, J = self.residual_jacobian(X, voltage)
+            try:
+                dX = np.linalg.solve(J, -R)
+            except np.linalg.LinAlgError:
+                return X, False, k
+            X = X + dX.reshape(X.shape)
+            size, scale = np.max(np.abs(dX)), np.max(np.abs(X))
+            if not np.isfinite(size):
+                return X, False, k
+            if size <= tol * scale or size == 0.0:
+                return X, True, k
+        return X, False, max_iterations
+
+
+def _warped_harmonic(model: FEModel, w: float) -> np.ndarray:
+    """Linear complex DOF amplitudes per volt with inertia/damping at frequency w."""
+    return harmonic_response(model, w)

@@ -1,0 +1,80 @@
+"""Figures of the FE results (matplotlib is imported only when drawing)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["plot_modes", "plot_response", "plot_comparison", "plot_amplitudes"]
+
+
+def _axes(ax):
+    if ax is not None:
+        return ax
+    import matplotlib.pyplot as plt
+
+    return plt.subplots(figsize=(6.4, 4.0), constrained_layout=True)[1]
+
+
+def plot_modes(modes, ax=None, points: int = 401):
+    """Mode shapes of an :class:`~piezobeam.fem.modes.FEModes` against x (mm)."""
+    ax = _axes(ax)
+    model = modes.model
+    x = np.linspace(0.0, model.mesh.length, points)
+    shapes = modes.shapes(x)
+    for k, (f, s) in enumerate(zip(modes.frequencies_hz, shapes), start=1):
+        ax.plot(1e3 * x, s / max(np.max(np.abs(s)), 1e-300), label=f"mode {k}: {f:.4g} Hz")
+    _shade_patches(ax, model)
+    ax.set_xlabel("x (mm)")
+    ax.set_ylabel("normalised deflection")
+    ax.set_title(f"FE modes, {model.mesh.n_elements} elements")
+    ax.legend(fontsize="small")
+    return ax
+
+
+def plot_response(response, axes=None):
+    """w(t) over the last period and the fundamental amplitude per period."""
+    import matplotlib.pyplot as plt
+
+    if axes is None:
+        fig, axes = plt.subplots(1, 2, figsize=(9.0, 3.6), constrained_layout=True)
+    else:
+        fig = axes[0].figure
+    left, right = axes
+    left.plot(response.time, 1e3 * response.deflection)
+    left.set_xlabel("t (s) within the last period")
+    left.set_ylabel(f"w({1e3 * response.point:.4g} mm) (mm)")
+    left.set_title(f"{response.frequency_hz:.5g} Hz, {response.voltage_v:.4g} V")
+    right.plot(np.arange(1, len(response.history) + 1), 1e3 * np.asarray(response.history), ".-")
+    right.set_xlabel("period")
+    right.set_ylabel("fundamental amplitude (mm)")
+    right.set_title("settled" if response.settled else "not settled")
+    return fig
+
+
+def plot_amplitudes(voltages, amplitudes, ax=None, label="FE (time integration)", **style):
+    """Amplitude (mm) against voltage (V)."""
+    ax = _axes(ax)
+    ax.plot(voltages, 1e3 * np.asarray(amplitudes), label=label, **style)
+    ax.set_xlabel("voltage amplitude U0 (V)")
+    ax.set_ylabel("amplitude (mm)")
+    ax.legend()
+    return ax
+
+
+def plot_comparison(comparison, ax=None):
+    """Ritz and FE amplitude against voltage on one plot (the paper's Fig. 5)."""
+    ax = _axes(ax)
+    ax.plot(comparison.voltages, 1e3 * comparison.ritz, "-", label=comparison.ritz_label)
+    ax.plot(comparison.voltages, 1e3 * comparison.fe, "--o", ms=3, label=comparison.fe_label)
+    ax.set_xlabel("voltage amplitude U0 (V)")
+    ax.set_ylabel("amplitude (mm)")
+    worst = comparison.max_relative_difference
+    ax.set_title(f"Ritz vs FE, largest relative difference {100 * worst:.2g} %")
+    ax.legend()
+    return ax
+
+
+def _shade_patches(ax, model):
+    for seg in model.mesh.segments:
+        if len(seg.section.layers) > 1:
+            ax.axvspan(1e3 * seg.x0, 1e3 * seg.x1, color="0.9", zorder=0)

@@ -1,0 +1,169 @@
+"""One steady-state run: Newmark period by period from a chosen initial state.
+
+After every period the fundamental amplitude A_k of w at the output point is taken
+from that period's samples.  The slowest transient decays by r = exp(-sigma T) per
+period (sigma = alpha/2 + beta omega_1^2/2, the Rayleigh decay rate of the first mode),
+so |A_k - A_{k-1}| / (A_k (1 - r)) estimates the remaining relative distance to the
+steady state; the run has *settled* once that estimate stays below ``tol`` for
+``settle_periods`` periods in a row.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import PiezobeamError, SolverError
+from .harmonic import FEHarmonicBalance, harmonic_balance
+from .linear import harmonic_response
+from .model import FEModel
+from .modes import fe_modes
+from .newmark import Newmark
+
+__all__ = ["Run", "RunResult", "initial_state", "decay_per_period", "fourier"]
+
+
+def initial_state(model, omega, voltage, dt, steps, harmonics, start):
+    """(balance or None, q0, v0, a0); a0 None means: from the equation of motion."""
+    zero = np.zeros(model.n)
+    if isinstance(start, str) and start not in ("hb", "linear", "rest"):
+        raise PiezobeamError(f"unknown start {start!r}; expected hb, linear or rest")
+    if start == "rest" or voltage == 0:
+        return None, zero, zero.copy(), None
+    hb = None
+    if start != "linear":
+        guess = start if isinstance(start, FEHarmonicBalance) else None
+        hb = harmonic_balance(model, omega, voltage, harmonics=harmonics, time_step=dt, start=guess)
+        if hb.success:
+            return (hb, *hb.state(0.0))
+    warped = 2.0 / dt * np.tan(0.5 * omega * dt)
+    Q = voltage * harmonic_response(model, warped)
+    return hb, Q.real, (1j * warped * Q).real, (-warped * warped * Q).real
+
+
+def decay_per_period(model: FEModel, omega: float) -> float:
+    """r = exp(-sigma T) of the first mode under Rayleigh damping."""
+    d = model.system.damping
+    w1 = float(fe_modes(model, count=1).omega[0])
+    sigma = 0.5 * d.alpha + 0.5 * d.beta * w1**2
+    return float(np.exp(-sigma * 2 * np.pi / omega))
+
+
+@dataclass(frozen=True, eq=False)
+class RunResult:
+    """What one run leaves: the last period and the amplitude history."""
+
+    success: bool
+    message: str
+    settled: bool
+    history: np.ndarray  # fundamental amplitude per period, m
+    time: np.ndarray  # the last period, s, shape (steps + 1,)
+    deflection: np.ndarray  # w(point) over it, m
+    coefficients: np.ndarray  # complex Fourier coefficients c_h of w(point), h = 0 ..
+    peak_strain: float
+    input_energy: float
+    dissipated_energy: float
+    steps: int
+
+    @property
+    def periods(self) -> int:
+        return len(self.history)
+
+
+class Run:
+    """Period-by-period integration at one frequency and voltage."""
+
+    def __init__(self, model: FEModel, omega: float, voltage: float, point: float, steps: int):
+        self.model, self.omega, self.voltage, self.point = model, omega, voltage, point
+        self.dt, self.steps = 2 * np.pi / omega / steps, steps
+        self.row = model.interpolation([point])[0]
+        self.newmark = Newmark(model.mass, model.damping, model.mass_band, model.damping_band,
+                               self._force, self._tangent, self.dt,
+                               limit=max(model.mesh.length, 1.0))
+        self.history: list[float] = []
+        self.settled = False
+        self.Q = self.V = None
+        self.last = None
+
+    def _U(self, t):
+        return self.voltage * np.cos(self.omega * t)
+
+    def _force(self, q, t):
+        return self.model.internal_force(q, self._U(t))
+
+    def _tangent(self, q, t):
+        return self.model.tangent_band(q, self._U(t))
+
+    def __call__(self, q, v, a, periods, tol, settle_periods, min_periods) -> RunResult:
+        """Integrate from (q, v, a) at t = 0 (a None: from the equation of motion)."""
+        try:
+            self._integrate(q, v, a, periods, decay_per_period(self.model, self.omega), tol,
+                            settle_periods, min_periods)
+        except SolverError as err:
+            return self._failed(str(err))
+        return self._summary()
+
+    def _integrate(self, q, v, a, periods, r, tol, settle_periods, min_periods):
+        nm, factor = self.newmark, 1.0 / max(1.0 - r, 1e-6)
+        if a is None:
+            a = nm.initial_acceleration(q, v, 0.0)
+        calm, t, limit = 0, 0.0, self.model.mesh.length
+        for k in range(periods):
+            Q, V = np.empty((self.steps + 1, self.model.n)), np.empty((self.steps + 1, self.model.n))
+            Q[0], V[0] = q, v
+            for i in range(self.steps):
+                self.last = (q, t)
+                q, v, a = nm.step(q, v, a, t)
+                t = (k * self.steps + i + 1) * self.dt
+                Q[i + 1], V[i + 1] = q, v
+            self.Q, self.V = Q, V
+            w = Q @ self.row
+            if np.max(np.abs(w)) > limit:
+                raise SolverError(f"the response diverged: |w| exceeds the beam length after {k + 1} periods")
+            self.history.append(float(abs(fourier(w[:-1])[1])))
+            if len(self.history) > 1:
+                A, A0 = self.history[-1], self.history[-2]
+                distance = abs(A - A0) * factor / A if A > 0 else (0.0 if A0 == 0 else np.inf)
+                calm = calm + 1 if distance < tol else 0
+            if calm >= settle_periods and len(self.history) >= min_periods:
+                self.settled = True
+                return
+
+    def _failed(self, message: str) -> RunResult:
+        if self.last is not None:
+            message += self.model.softening_note(*self._last_state())
+        empty = np.array([])
+        return RunResult(False, message, False, np.array(self.history), empty, empty,
+                         np.full(4, np.nan), np.nan, np.nan, np.nan, self.steps)
+
+    def _last_state(self):
+        q, t = self.last
+        return q, self._U(t)
+
+    def _summary(self) -> RunResult:
+        w = self.Q @ self.row
+        e_in, e_out = self._energies()
+        n = len(self.history)
+        message = f"settled after {n} periods" if self.settled else f"not settled after {n} periods"
+        return RunResult(True, message, self.settled, np.array(self.history),
+                         np.arange(self.steps + 1) * self.dt, w, fourier(w[:-1]),
+                         float(np.max(self.model.peak_strain(self.Q))), e_in, e_out, self.steps)
+
+    def _energies(self) -> tuple[float, float]:
+        """Electrical work and dissipation over the last period (Newmark's discrete energy balance)."""
+        U = self._U(np.arange(self.steps + 1) * self.dt)
+        f_ext = self.model.internal_force(self.Q, 0.0) - self.model.internal_force(self.Q, U)
+        dq = np.diff(self.Q, axis=0)
+        f_mid = 0.5 * (f_ext[1:] + f_ext[:-1])
+        v_mid = 0.5 * (self.V[1:] + self.V[:-1])
+        e_in = float(np.sum(dq * f_mid))
+        e_out = float(self.dt * np.sum(v_mid * (self.model.damping @ v_mid.T).T))
+        return e_in, e_out
+
+
+def fourier(samples: np.ndarray) -> np.ndarray:
+    """c_h with w = sum_h Re(c_h e^{i h Omega t}) from one period of equally spaced samples."""
+    c = np.fft.rfft(samples) / len(samples)
+    c[1:] *= 2.0
+    return c

@@ -1,0 +1,26 @@
+"""Single-harmonic balance of the single-mode equation (26), section 4.3 of the paper.
+
+Solvers return data; every product has ``plot(ax=None)``.
+
+- :class:`SingleModeOscillator` -- the coefficients of eq. (26)
+- :func:`harmonic_balance` -- every steady state at given (Omega, U0), as :class:`SteadyStates`
+- :func:`amplitude_vs_voltage`, :func:`frequency_response`, :func:`backbone` -- the products
+- :func:`balance_polynomial` -- eq. (31), derived; :func:`paper_eq32_coefficients` -- as printed
+"""
+
+from .backbone import Backbone, backbone, free_backbone
+from .balance import balance_polynomial, balance_residual, paper_eq32_coefficients, phase_of
+from .frf import FrequencyResponse, Jump, frequency_response, jump_points, response_curve
+from .oscillator import SingleModeOscillator
+from .stability import is_stable, residual_jacobian, slow_flow_jacobian
+from .steady import SteadyStates, harmonic_balance
+from .voltage import AmplitudeVoltage, amplitude_vs_voltage, voltage_curve
+
+__all__ = [
+    "SingleModeOscillator", "SteadyStates", "harmonic_balance",
+    "AmplitudeVoltage", "amplitude_vs_voltage", "voltage_curve",
+    "FrequencyResponse", "Jump", "frequency_response", "response_curve", "jump_points",
+    "Backbone", "backbone", "free_backbone",
+    "balance_polynomial", "balance_residual", "paper_eq32_coefficients", "phase_of",
+    "residual_jacobian", "slow_flow_jacobian", "is_stable",
+]

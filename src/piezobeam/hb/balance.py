@@ -1,0 +1,144 @@
+"""First-harmonic balance of eq. (26) and the amplitude polynomial (31).
+
+With p = A cos(Omega t - phi) = a cos(Omega t) + b sin(Omega t) (a = A cos phi, b = A sin phi)
+and U = U0 cos(Omega t), the cos- and sin-components of eq. (26) are
+
+    R_c = k a + D b + 3/4 eps1 (a^2 + b^2) a - F - G (3 a^2 + b^2) / 4 = 0
+    R_s = k b - D a + 3/4 eps1 (a^2 + b^2) b - G a b / 2          = 0
+
+with k = c - m Omega^2, D = d Omega, F = f U0, G = g U0.  q p^2 and h p U only produce a
+constant and a second harmonic, so they do not enter.  Rotated onto the response phase:
+
+    K A = P cos(phi),   D A = Q sin(phi),
+    K = k + 3/4 eps1 A^2,   P = F + 3/4 G A^2,   Q = F + 1/4 G A^2.
+
+Eliminating phi gives, with X = A^2, X (K^2 Q^2 + D^2 P^2) - P^2 Q^2 = 0: the degree-5
+polynomial (31), sum_i a_i X^i, whose coefficients are :func:`balance_polynomial`
+(docs/harmonic-balance.md derives them; the printed eq. (32) is :func:`paper_eq32_coefficients`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["balance_terms", "balance_residual", "balance_polynomial", "paper_eq32_coefficients",
+           "phase_of"]
+
+
+def balance_terms(osc, omega, voltage):
+    """The four scalars of the balance, k, D, F, G, broadcast over omega and voltage.
+
+    Parameters
+    ----------
+    osc : SingleModeOscillator
+    omega : array_like
+        Omega, rad/s.
+    voltage : array_like
+        U0, V.
+
+    Returns
+    -------
+    k, D, F, G : ndarray, broadcast shape
+        k = c - m Omega^2, D = d Omega, F = f U0, G = g U0.
+    """
+    omega, voltage = np.broadcast_arrays(np.asarray(omega, float), np.asarray(voltage, float))
+    return (osc.c - osc.m * omega**2, osc.d * omega, osc.f * voltage, osc.g * voltage)
+
+
+def balance_residual(osc, omega, voltage, a, b):
+    """Cos- and sin-components (R_c, R_s) of eq. (26) for p = a cos(Omega t) + b sin(Omega t).
+
+    Returns
+    -------
+    ndarray, shape (..., 2)
+        Zero at a single-harmonic steady state.
+    """
+    k, D, F, G = balance_terms(osc, omega, voltage)
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    cubic = 0.75 * osc.eps1 * (a * a + b * b)
+    rc = k * a + D * b + cubic * a - F - 0.25 * G * (3 * a * a + b * b)
+    rs = k * b - D * a + cubic * b - 0.5 * G * a * b
+    return np.stack(np.broadcast_arrays(rc, rs), axis=-1)
+
+
+def balance_polynomial(osc, omega, voltage):
+    """Coefficients a_0 .. a_5 of the amplitude polynomial (31) in X = A^2.
+
+    Expanding X (K^2 Q^2 + D^2 P^2) - P^2 Q^2 (module docstring):
+
+    - a_0 = -F^4
+    - a_1 = F^2 (k^2 + D^2) - 2 F^3 G
+    - a_2 = 3/2 F^2 eps1 k - 11/8 F^2 G^2 + 1/2 F G (k^2 + 3 D^2)
+    - a_3 = 9/16 eps1^2 F^2 + 1/16 G^2 (k^2 + 9 D^2) + 3/4 eps1 k F G - 3/8 F G^3
+    - a_4 = 9/32 eps1^2 F G + 3/32 eps1 k G^2 - 9/256 G^4
+    - a_5 = 9/256 eps1^2 G^2
+
+    Parameters
+    ----------
+    osc : SingleModeOscillator
+    omega, voltage : array_like, broadcastable
+        Omega in rad/s and U0 in V.
+
+    Returns
+    -------
+    ndarray, shape (..., 6)
+        a_i in ascending powers of X.
+    """
+    k, D, F, G = balance_terms(osc, omega, voltage)
+    e = osc.eps1
+    k2, D2, F2, G2 = k * k, D * D, F * F, G * G
+    return np.stack([
+        -F2 * F2,
+        F2 * (k2 + D2) - 2 * F2 * F * G,
+        1.5 * F2 * e * k - 1.375 * F2 * G2 + 0.5 * F * G * (k2 + 3 * D2),
+        0.5625 * e * e * F2 + 0.0625 * G2 * (k2 + 9 * D2) + 0.75 * e * k * F * G - 0.375 * F * G2 * G,
+        0.28125 * e * e * F * G + 0.09375 * e * k * G2 - 0.03515625 * G2 * G2,
+        0.03515625 * e * e * G2,
+    ], axis=-1)
+
+
+def paper_eq32_coefficients(osc, omega, voltage):
+    """The coefficients a_0 .. a_5 of eq. (32) exactly as printed, for comparison only.
+
+    The paper writes eq. (29) with F_0 = f U0 and eps_bar^(2) = -g U0.  a_1's F_0^3 term and
+    a_3's first bracket disagree with the derivation (docs/harmonic-balance.md);
+    use :func:`balance_polynomial` for computations.
+
+    Returns
+    -------
+    ndarray, shape (..., 6)
+    """
+    k, D, F, G = balance_terms(osc, omega, voltage)
+    e, eb = osc.eps1, -G
+    k2, D2, F2 = k * k, D * D, F * F
+    return np.stack([
+        -F2 * F2,
+        (k2 + D2) * F2 - 0.5 * eb * F2 * F,
+        (1.5 * k * e - 11 / 8 * eb**2) * F2 - 0.5 * (k2 + 3 * D2) * eb * F,
+        (k / 16 + 9 * D2) * eb**2 + 9 / 16 * e * e * F2 - 0.75 * k * F * e * eb + 3 / 8 * F * eb**3,
+        -9 / 32 * e * e * eb * F - 9 / 256 * eb**4 + 3 / 32 * k * e * eb**2,
+        9 / 256 * e * e * eb**2,
+    ], axis=-1)
+
+
+def phase_of(osc, omega, voltage, amplitude):
+    """The phase lag phi of p = A cos(Omega t - phi) on a root of the polynomial.
+
+    From K A = P cos(phi) and D A = Q sin(phi).  Meaningful only where ``amplitude`` solves
+    eq. (31); returns 0 where A = 0.
+
+    Returns
+    -------
+    ndarray
+        phi in (-pi, pi], rad.
+    """
+    k, D, F, G = balance_terms(osc, omega, voltage)
+    A = np.asarray(amplitude, float)
+    X = A * A
+    K = k + 0.75 * osc.eps1 * X
+    P = F + 0.75 * G * X
+    Q = F + 0.25 * G * X
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cos_phi = np.where(P != 0, K * A / P, 0.0)
+        sin_phi = np.where(Q != 0, D * A / Q, 0.0)
+    return np.where(A > 0, np.arctan2(sin_phi, cos_phi), 0.0)

@@ -1,0 +1,359 @@
+"""Frequency response of eq. (26): every branch, its stability, and the jump points.
+
+For a fixed amplitude A (X = A^2) the balance K A = P cos(phi), D A = Q sin(phi) is a
+quadratic in w = Omega^2 (P and Q do not depend on Omega):
+
+    m^2 w^2 + (d^2 rho - 2 m kappa) w + kappa^2 - P^2 / X = 0,
+    kappa = c + 3/4 eps1 X,  rho = P^2 / Q^2,
+
+so the response curve Omega(A) is explicit and smooth through its folds.  A vertical tangent
+of A(Omega) (dOmega/dA = 0, a saddle-node and jump point) is where dF/dX = 0 on the curve
+F(w, X) = X Q^2 (kappa - m w)^2 + d^2 w X P^2 - P^2 Q^2 = 0; the peaks of A(Omega) are where
+the two roots w merge (zero discriminant).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import brentq
+
+from . import _plot
+from .stability import is_stable
+from .balance import phase_of
+from .steady import SteadyStates, harmonic_balance
+
+__all__ = ["Jump", "FrequencyResponse", "frequency_response", "response_curve", "jump_points",
+           "peak_amplitudes", "search_range"]
+
+
+def _pq(osc, voltage, X):
+    P = voltage * (osc.f + 0.75 * osc.g * X)
+    Q = voltage * (osc.f + 0.25 * osc.g * X)
+    return P, Q, osc.c + 0.75 * osc.eps1 * X
+
+
+def _discriminant(osc, voltage, X):
+    """Normalised discriminant of the quadratic in w; zero at the peaks of A(Omega)."""
+    P, Q, kappa = _pq(osc, voltage, X)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        beta = osc.d**2 * P**2 / Q**2 - 2 * osc.m * kappa
+        return beta**2 - 4 * osc.m**2 * (kappa**2 - P**2 / X)
+
+
+def _sides(osc, voltage, X):
+    """w = Omega^2 on the lower and upper side of the curve, shape (2,) + X.shape (NaN: none)."""
+    P, Q, kappa = _pq(osc, voltage, X)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        beta = osc.d**2 * P**2 / Q**2 - 2 * osc.m * kappa
+        disc = beta**2 - 4 * osc.m**2 * (kappa**2 - P**2 / X)
+        disc = np.where((disc < 0) & (disc > -1e-12 * beta**2), 0.0, disc)  # round-off at a peak
+        root = np.sqrt(disc)
+        w = np.stack([-beta - root, -beta + root]) / (2 * osc.m**2)
+    return np.where(np.isfinite(w) & (w > 0), w, np.nan)
+
+
+def _fold_function(osc, voltage, X, w):
+    """dF/dX at (w, X), divided by Q^2; zero at a vertical tangent of A(Omega)."""
+    P, Q, kappa = _pq(osc, voltage, X)
+    dP, dQ, dL = 0.75 * osc.g * voltage, 0.25 * osc.g * voltage, 0.75 * osc.eps1
+    L = kappa - osc.m * w
+    fx = (Q**2 * L**2 + 2 * X * Q * dQ * L**2 + 2 * X * Q**2 * L * dL
+          + osc.d**2 * w * (P**2 + 2 * X * P * dP) - 2 * P * dP * Q**2 - 2 * P**2 * Q * dQ)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return fx / Q**2
+
+
+def _sign_change_roots(func, grid):
+    """Roots of a scalar function bracketed by sign changes on ``grid`` (brentq-refined)."""
+    values = func(grid)
+    ok = np.isfinite(values[:-1]) & np.isfinite(values[1:])
+    idx = np.flatnonzero(ok & (np.sign(values[:-1]) * np.sign(values[1:]) < 0))
+    f = lambda x: float(func(np.asarray(x)))  # noqa: E731
+    return np.array([brentq(f, grid[i], grid[i + 1], xtol=1e-15 * grid[i + 1], rtol=1e-15)
+                     for i in idx])
+
+
+def _x_grid(lo, hi, n=3000, peaks=()):
+    """Geometric X grid on [lo, hi], refined towards each peak amplitude in ``peaks``."""
+    parts = [np.geomspace(lo, hi, n)]
+    for a in peaks:
+        parts.append((a * (1 - np.geomspace(1e-12, 0.2, 400))) ** 2)
+        parts.append([a * a])
+    X = np.unique(np.concatenate(parts))
+    return X[(X >= lo) & (X <= hi)]
+
+
+def search_range(osc, voltage, omega_band, amplitudes):
+    """X = A^2 range holding every fold and peak of the curve in the band.
+
+    From the steady amplitudes found on a frequency grid, widened by a factor 4 each way,
+    and up to the bound A <= |Q| / (d Omega) of the sin-balance at g = 0, so that peaks
+    sharper than the grid are not missed.
+    """
+    A = np.asarray(amplitudes, float)
+    A = A[np.isfinite(A) & (A > 0)]
+    lo, hi = 0.25 * A.min() ** 2, 4.0 * A.max() ** 2
+    if osc.d > 0 and omega_band[0] > 0:
+        hi = max(hi, 4.0 * (osc.f * voltage / (osc.d * omega_band[0])) ** 2)
+    return lo, hi
+
+
+def peak_amplitudes(osc, voltage, x_range):
+    """Amplitudes A of the peaks of A(Omega) with X = A^2 in ``x_range`` (zero discriminant).
+
+    Returns
+    -------
+    ndarray, shape (n_peaks,)
+        A, units of p; the peak frequency is sqrt(w) from :func:`response_curve`.
+    """
+    X = _sign_change_roots(lambda x: _discriminant(osc, voltage, x), _x_grid(*x_range))
+    return np.sqrt(X)
+
+
+@dataclass(frozen=True)
+class Jump:
+    """A jump of the steady amplitude at a vertical tangent of the frequency response.
+
+    Attributes
+    ----------
+    omega : float
+        Omega at the fold, rad/s.
+    from_amplitude, to_amplitude : float
+        A on the branch that ends and on the stable branch it jumps to, units of p.
+    direction : {'up', 'down'}
+        Whether the amplitude jumps up or down.
+    sweep : {'up', 'down'}
+        The frequency sweep direction that reaches this fold.
+    """
+
+    omega: float
+    from_amplitude: float
+    to_amplitude: float
+    direction: str
+    sweep: str
+
+    @property
+    def frequency_hz(self) -> float:
+        return self.omega / (2 * np.pi)
+
+
+def jump_points(osc, voltage, omega_band, x_range):
+    """Vertical tangents (dOmega/dA = 0) of the response curve with Omega in the band.
+
+    Parameters
+    ----------
+    osc : SingleModeOscillator
+    voltage : float
+        U0, V.
+    omega_band : (float, float)
+        Omega range, rad/s.
+    x_range : (float, float)
+        Range of X = A^2 searched.
+
+    Returns
+    -------
+    tuple of Jump
+        Sorted by frequency.  Folds without a stable branch to land on are left out.
+    """
+    grid = _x_grid(*x_range, peaks=peak_amplitudes(osc, voltage, x_range))
+    jumps = []
+    for side in (0, 1):
+        def fold(x, side=side):
+            return _fold_function(osc, voltage, x, _sides(osc, voltage, x)[side])
+        for X in _sign_change_roots(fold, grid):
+            omega = float(np.sqrt(_sides(osc, voltage, X)[side]))
+            if omega_band[0] <= omega <= omega_band[1]:
+                jump = _jump_at(osc, voltage, omega, float(np.sqrt(X)))
+                if jump is not None:
+                    jumps.append(jump)
+    return tuple(sorted(jumps, key=lambda j: j.omega))
+
+
+def _jump_at(osc, voltage, omega, amplitude):
+    """The Jump from the fold (omega, amplitude) to the nearest other stable state."""
+    states = harmonic_balance(osc, omega, voltage)
+    A, stable = states.amplitude, states.stable
+    others = stable & (np.abs(A - amplitude) > 1e-4 * amplitude)
+    if not others.any():
+        return None
+    to = A[others][np.argmin(np.abs(A[others] - amplitude))]
+    delta = 1e-4 * omega
+    below, above = harmonic_balance(osc, [omega - delta, omega + delta], voltage).count
+    return Jump(omega=omega, from_amplitude=amplitude, to_amplitude=float(to),
+                direction="up" if to > amplitude else "down",
+                sweep="up" if below > above else "down")
+
+
+def response_curve(osc, voltage, amplitudes):
+    """The frequency response parametrised by amplitude: Omega on both sides of each peak.
+
+    Parameters
+    ----------
+    osc : SingleModeOscillator
+    voltage : float
+        U0, V.
+    amplitudes : array_like, shape (M,)
+        A, units of p.
+
+    Returns
+    -------
+    omega : ndarray, shape (2, M)
+        Omega (rad/s) on the lower and upper side; NaN where that side does not exist.
+    stable : ndarray of bool, shape (2, M)
+    """
+    A = np.asarray(amplitudes, float)
+    omega = np.sqrt(_sides(osc, voltage, A * A))
+    phase = phase_of(osc, np.nan_to_num(omega), voltage, A)
+    stable = is_stable(osc, omega, voltage, A * np.cos(phase), A * np.sin(phase)) & np.isfinite(omega)
+    return omega, stable
+
+
+@dataclass(frozen=True, eq=False)
+class FrequencyResponse:
+    """Steady states over a frequency band at one voltage, all branches (paper section 4.3).
+
+    Attributes
+    ----------
+    states : SteadyStates, shape (N,)
+        On the frequency grid ``omega``: every branch, ascending, with stability.
+    curve_amplitude : ndarray, shape (M,)
+        A of the amplitude-parametrised response curve, units of p.
+    curve_omega : ndarray, shape (2, M)
+        Omega on the lower/upper side of the curve, rad/s, NaN outside the band.
+    curve_stable : ndarray of bool, shape (2, M)
+    jumps : tuple of Jump
+    strain_limit : float
+        Peak strain above which the material law is extrapolated.
+    amplitude_label : str
+    """
+
+    states: SteadyStates
+    curve_amplitude: np.ndarray
+    curve_omega: np.ndarray
+    curve_stable: np.ndarray
+    jumps: tuple
+    strain_limit: float = 1e-4
+    amplitude_label: str = "amplitude A"
+
+    @property
+    def omega(self) -> np.ndarray:
+        return self.states.omega
+
+    @property
+    def voltage(self) -> float:
+        return float(self.states.voltage.flat[0])
+
+    @property
+    def frequency_hz(self) -> np.ndarray:
+        return self.states.omega / (2 * np.pi)
+
+    @property
+    def amplitude(self) -> np.ndarray:
+        """|Phi(x)| A of every branch, shape (N, 5)."""
+        return self.states.amplitude_at_point
+
+    @property
+    def peak_strain(self) -> np.ndarray:
+        return self.states.peak_strain
+
+    @property
+    def extrapolated(self) -> np.ndarray:
+        """True where a steady state's peak strain exceeds ``strain_limit``, shape (N, 5)."""
+        with np.errstate(invalid="ignore"):
+            return self.peak_strain > self.strain_limit
+
+    def plot(self, ax=None):
+        """Draw the response curve (stable solid, unstable dashed) and the jumps.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+        """
+        ax = _plot.axes(ax)
+        s = abs(self.states.shape_at_point)
+        A = self.curve_amplitude
+        x = np.concatenate([self.curve_omega[0], self.curve_omega[1][::-1]]) / _plot.TWO_PI
+        y = s * np.concatenate([A, A[::-1]])
+        st = np.concatenate([self.curve_stable[0], self.curve_stable[1][::-1]])
+        _plot.branches(ax, x, y, st, label=f"U0 = {self.voltage:g} V")
+        for j in self.jumps:
+            ax.annotate("", xy=(j.frequency_hz, s * j.to_amplitude),
+                        xytext=(j.frequency_hz, s * j.from_amplitude),
+                        arrowprops=dict(arrowstyle="->", color="C3", lw=1))
+        ax.set_xlim(self.frequency_hz[0], self.frequency_hz[-1])
+        ax.set_ylim(bottom=0)
+        ax.set_xlabel("excitation frequency (Hz)")
+        ax.set_ylabel(self.amplitude_label)
+        _plot.shade_extrapolated(ax, _plot.amplitude_limit(
+            self.strain_limit, self.states.strain_per_unit_p, self.states.shape_at_point),
+            self.strain_limit)
+        ax.legend(loc="best", fontsize="small")
+        return ax
+
+
+def frequency_response(osc, voltage, omega_band, *, points=400, shape_at_point=1.0,
+                       strain_per_unit_p=float("nan"), strain_limit=1e-4,
+                       amplitude_label="amplitude A"):
+    """All single-harmonic steady states over a frequency band, with their jump points.
+
+    Parameters
+    ----------
+    osc : SingleModeOscillator
+    voltage : float
+        U0 >= 0, V.
+    omega_band : (float, float) or array_like, shape (N,)
+        Omega range in rad/s (sampled with ``points`` points) or the grid itself.
+    points : int, default 400
+    shape_at_point : float
+        Phi(x) at the reporting point.
+    strain_per_unit_p : float
+        Peak ceramic strain per unit A (NaN: unknown).
+    strain_limit : float, default 1e-4
+        Peak strain beyond which the material law is extrapolated (plots shade it).
+    amplitude_label : str
+
+    Returns
+    -------
+    FrequencyResponse
+
+    Examples
+    --------
+    >>> from piezobeam.hb import SingleModeOscillator, frequency_response
+    >>> osc = SingleModeOscillator(m=1.0, d=0.02, c=1.0, eps1=0.1, f=1.0)
+    >>> [j.direction for j in frequency_response(osc, 0.05, (0.8, 1.5)).jumps]
+    ['up', 'down']
+    """
+    grid = np.asarray(omega_band, float)
+    if grid.size == 2:
+        grid = np.linspace(grid[0], grid[1], int(points))
+    voltage = float(voltage)
+    states = harmonic_balance(osc, grid, voltage, shape_at_point=shape_at_point,
+                              strain_per_unit_p=strain_per_unit_p)
+    A = states.amplitude[np.isfinite(states.amplitude) & (states.amplitude > 0)]
+    band = (float(grid.min()), float(grid.max()))
+    if A.size == 0:
+        empty = np.full((2, 0), np.nan)
+        return FrequencyResponse(states, np.zeros(0), empty, empty.astype(bool), (),
+                                 strain_limit, amplitude_label)
+    x_range = search_range(osc, voltage, band, A)
+    amplitudes = _curve_amplitudes(osc, voltage, A.min(), A.max(), x_range)
+    omega, stable = response_curve(osc, voltage, amplitudes)
+    inside = (omega >= band[0]) & (omega <= band[1])
+    return FrequencyResponse(
+        states=states, curve_amplitude=amplitudes,
+        curve_omega=np.where(inside, omega, np.nan), curve_stable=stable & inside,
+        jumps=jump_points(osc, voltage, band, x_range),
+        strain_limit=float(strain_limit), amplitude_label=amplitude_label)
+
+
+def _curve_amplitudes(osc, voltage, a_min, a_max, x_range, n=1500):
+    """A grid for the parametrised curve, clustered towards each peak."""
+    peaks = peak_amplitudes(osc, voltage, x_range)
+    parts = [np.geomspace(0.5 * a_min, max([1.05 * a_max, *peaks]), n)]
+    for a in peaks:
+        parts.append(a * (1 - np.geomspace(1e-10, 0.2, 200)))
+        parts.append([a])
+    A = np.unique(np.concatenate(parts))
+    return A[A > 0]

@@ -1,0 +1,139 @@
+"""The single-mode equation (26), generalised to every term one shape function keeps.
+
+    m p'' + d p' + c p + q p^2 + eps1 p^3 = (f + h p + g p^2) U(t),   U(t) = U0 cos(Omega t)
+
+With mass-normalised shape functions m = 1 and c = omega_k^2; d = alpha m + beta c (eq. 28).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+from ..errors import PiezobeamError
+
+__all__ = ["SingleModeOscillator"]
+
+
+@dataclass(frozen=True)
+class SingleModeOscillator:
+    """Coefficients of the single-mode equation (26), SI units of the modal coordinate p.
+
+    Parameters
+    ----------
+    m : float
+        Modal mass, > 0.
+    d : float
+        Modal damping, >= 0 (eq. 28: d = alpha m + beta c).
+    c : float
+        Linear modal stiffness, > 0.
+    eps1 : float
+        Cubic stiffness coefficient epsilon_1 (from E_c^(2)).
+    f : float
+        Linear forcing per volt (from gamma_0).
+    g : float, default 0
+        Parametric quadratic coefficient: the voltage term g p^2 U (from gamma_2).
+    q : float, default 0
+        Quadratic stiffness coefficient (from E_c^(1); zero for a symmetric layout).
+    h : float, default 0
+        Parametric linear coefficient: the voltage term h p U (from gamma_1).
+
+    Examples
+    --------
+    A Duffing oscillator, omega_0 = 1 rad/s:
+
+    >>> osc = SingleModeOscillator(m=1.0, d=0.02, c=1.0, eps1=0.1, f=1.0)
+    >>> round(osc.natural_frequency, 6)
+    1.0
+    """
+
+    m: float
+    d: float
+    c: float
+    eps1: float
+    f: float
+    g: float = 0.0
+    q: float = 0.0
+    h: float = 0.0
+
+    def __post_init__(self):
+        for fld in fields(self):
+            value = getattr(self, fld.name)
+            try:
+                value = float(value)
+            except (TypeError, ValueError):
+                raise PiezobeamError(f"oscillator.{fld.name}: expected a number, got {value!r}") from None
+            if not math.isfinite(value):
+                raise PiezobeamError(f"oscillator.{fld.name}: expected a finite number, got {value!r}")
+            object.__setattr__(self, fld.name, value)
+        if self.m <= 0:
+            raise PiezobeamError(f"oscillator.m: modal mass must be positive, got {self.m!r}")
+        if self.c <= 0:
+            raise PiezobeamError(f"oscillator.c: linear stiffness must be positive, got {self.c!r}")
+        if self.d < 0:
+            raise PiezobeamError(f"oscillator.d: damping must not be negative, got {self.d!r}")
+
+    @classmethod
+    def from_model(cls, rom, mode: int = 0) -> "SingleModeOscillator":
+        """The diagonal single-mode coefficients of shape function ``mode`` of a ReducedModel.
+
+        Parameters
+        ----------
+        rom : piezobeam.rom.ReducedModel
+            The n-mode model, eq. (25).
+        mode : int, default 0
+            0-based index of the shape function within ``rom``.
+
+        Returns
+        -------
+        SingleModeOscillator
+            m = M[k,k], d = D[k,k], c = K[k,k], eps1 = K3[k,k,k,k], f = F[k],
+            g = G2[k,k,k], q = K2[k,k,k], h = G1[k,k]; all coupling to other modes dropped.
+        """
+        n = rom.n
+        if isinstance(mode, bool) or not isinstance(mode, (int, np.integer)) or not 0 <= mode < n:
+            raise PiezobeamError(f"mode index {mode!r} out of range: the model has {n} shape function(s)")
+        k = int(mode)
+        return cls(
+            m=float(rom.mass[k, k]),
+            d=float(rom.damping[k, k]),
+            c=float(rom.stiffness[k, k]),
+            eps1=float(rom.cubic[k, k, k, k]),
+            f=float(rom.forcing[k]),
+            g=float(rom.parametric_quadratic[k, k, k]),
+            q=float(rom.quadratic[k, k, k]),
+            h=float(rom.parametric_linear[k, k]),
+        )
+
+    @property
+    def natural_frequency(self) -> float:
+        """Linear undamped natural frequency omega_0 = sqrt(c/m), rad/s."""
+        return math.sqrt(self.c / self.m)
+
+    def linear_amplitude(self, omega, voltage):
+        """Amplitude of the linear model (eps1 = g = q = h = 0), |f U0| / |c - m Omega^2 + i d Omega|.
+
+        Parameters
+        ----------
+        omega, voltage : array_like, broadcastable
+            Omega in rad/s, U0 in V.
+
+        Returns
+        -------
+        ndarray
+            A in units of p; inf at an undamped resonance.
+        """
+        omega = np.asarray(omega, dtype=float)
+        voltage = np.asarray(voltage, dtype=float)
+        with np.errstate(divide="ignore"):
+            return np.abs(self.f * voltage) / np.hypot(self.c - self.m * omega**2, self.d * omega)
+
+    def rhs(self, t, y, omega, voltage):
+        """First-order form of eq. (26) for time integrators: y = (p, p'), returns (p', p'')."""
+        p, v = y[0], y[1]
+        u = voltage * math.cos(omega * t)
+        force = (self.f + self.h * p + self.g * p * p) * u
+        acc = (force - self.d * v - self.c * p - self.q * p * p - self.eps1 * p**3) / self.m
+        return [v, acc]

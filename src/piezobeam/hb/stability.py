@@ -1,0 +1,84 @@
+"""Stability of single-harmonic steady states from the averaged (slow-flow) equations.
+
+Write p = a(t) cos(Omega t) + b(t) sin(Omega t) with the variation-of-parameters constraint
+a' cos + b' sin = 0, substitute into eq. (26) and average over one period.  To first order
+the slow flow is
+
+    B z' = -R(z),   z = (a, b),   B = 2 m Omega [[0, 1], [-1, 0]],
+
+with R the balance residual (:func:`~piezobeam.hb.balance.balance_residual`).  Its Jacobian
+at a steady state is J = -B^{-1} dR/dz, with
+
+    trace J = -d / m,     det J = det(dR/dz) / (2 m Omega)^2.
+
+The trace is negative for any damping, so a steady state is asymptotically stable exactly
+when det(dR/dz) > 0; det(dR/dz) = 0 is the vertical tangent of the frequency response
+(saddle-node bifurcation, the jump points).  Instabilities that single-harmonic averaging
+cannot see (e.g. secondary or parametric resonances) need a Floquet analysis.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["residual_jacobian", "slow_flow_jacobian", "is_stable"]
+
+
+def _entries(osc, omega, voltage, a, b):
+    k = osc.c - osc.m * omega**2
+    D = osc.d * omega
+    G = osc.g * voltage
+    e = 0.75 * osc.eps1
+    return (k + e * (3 * a * a + b * b) - 1.5 * G * a,
+            D + 2 * e * a * b - 0.5 * G * b,
+            -D + 2 * e * a * b - 0.5 * G * b,
+            k + e * (a * a + 3 * b * b) - 0.5 * G * a)
+
+
+def residual_jacobian(osc, omega, voltage, a, b):
+    """dR/dz of the balance residual at z = (a, b).
+
+    Parameters
+    ----------
+    osc : SingleModeOscillator
+    omega, voltage, a, b : array_like, broadcastable
+        Omega (rad/s), U0 (V) and the cos/sin amplitudes of p.
+
+    Returns
+    -------
+    ndarray, shape (..., 2, 2)
+    """
+    j11, j12, j21, j22 = np.broadcast_arrays(*_entries(osc, *(np.asarray(v, float)
+                                                              for v in (omega, voltage, a, b))))
+    return np.stack([np.stack([j11, j12], -1), np.stack([j21, j22], -1)], -2)
+
+
+def slow_flow_jacobian(osc, omega, voltage, a, b):
+    """J = -B^{-1} dR/dz of the averaged equations B z' = -R(z).
+
+    Returns
+    -------
+    ndarray, shape (..., 2, 2)
+        Eigenvalues (rad/s) with negative real parts mean an asymptotically stable state.
+    """
+    jr = residual_jacobian(osc, omega, voltage, a, b)
+    w2 = 2 * osc.m * np.broadcast_to(np.asarray(omega, float), jr.shape[:-2])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        row_a = jr[..., 1, :] / w2[..., None]   # a' = +R_s / (2 m Omega)
+        row_b = -jr[..., 0, :] / w2[..., None]  # b' = -R_c / (2 m Omega)
+    return np.stack([row_a, row_b], -2)
+
+
+def is_stable(osc, omega, voltage, a, b):
+    """True where the slow flow is stable at z = (a, b); False at NaN.
+
+    Stable means det(dR/dz) > 0 (trace J = -d/m <= 0).  For an undamped oscillator
+    (d = 0) this marks the centres of the conservative slow flow.
+
+    Returns
+    -------
+    ndarray of bool
+    """
+    j11, j12, j21, j22 = _entries(osc, *(np.asarray(v, float) for v in (omega, voltage, a, b)))
+    with np.errstate(invalid="ignore"):
+        return np.asarray(j11 * j22 - j12 * j21 > 0)

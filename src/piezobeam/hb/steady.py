@@ -1,0 +1,180 @@
+"""Single-harmonic steady states of eq. (26): every positive real root of eq. (31).
+
+:func:`harmonic_balance` is vectorised over any broadcastable Omega and U0 arrays.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import PiezobeamError
+from .balance import balance_polynomial, balance_residual, balance_terms, phase_of
+from .roots import _rank_within, positive_real_candidates
+from .stability import is_stable
+
+__all__ = ["SteadyStates", "harmonic_balance", "MAX_BRANCHES"]
+
+MAX_BRANCHES = 5
+_RESIDUAL_RTOL = 1e-6
+
+
+@dataclass(frozen=True, eq=False)
+class SteadyStates:
+    """All single-harmonic steady states p = A cos(Omega t - phi) on a grid of (Omega, U0).
+
+    Attributes
+    ----------
+    omega, voltage : ndarray, shape S
+        The (broadcast) excitation circular frequencies (rad/s) and voltage amplitudes (V).
+    amplitude : ndarray, shape S + (5,)
+        A of every steady state, in units of p, ascending, NaN-padded.
+    phase : ndarray, shape S + (5,)
+        Phase lag phi, rad; NaN where ``amplitude`` is NaN.
+    stable : ndarray of bool, shape S + (5,)
+        Slow-flow stability (:mod:`piezobeam.hb.stability`); False where NaN.
+    count : ndarray of int, shape S
+        Number of steady states at each point.
+    shape_at_point : float
+        Phi(x) at the reporting point; physical amplitude = |Phi(x)| A.
+    strain_per_unit_p : float
+        Peak ceramic strain per unit A (NaN when unknown).
+    success : bool
+        False when some points have no bounded single-harmonic steady state.
+    message : str
+    """
+
+    omega: np.ndarray
+    voltage: np.ndarray
+    amplitude: np.ndarray
+    phase: np.ndarray
+    stable: np.ndarray
+    count: np.ndarray
+    shape_at_point: float = 1.0
+    strain_per_unit_p: float = float("nan")
+    success: bool = True
+    message: str = ""
+    oscillator: object = field(default=None, repr=False)
+
+    @property
+    def amplitude_at_point(self) -> np.ndarray:
+        """|Phi(x)| A, shape S + (5,), physical units (m for a deflection)."""
+        return abs(self.shape_at_point) * self.amplitude
+
+    @property
+    def peak_strain(self) -> np.ndarray:
+        """Peak ceramic strain of every steady state, shape S + (5,) (NaN where unknown)."""
+        return abs(self.strain_per_unit_p) * self.amplitude
+
+    @property
+    def shape(self) -> tuple:
+        return self.count.shape
+
+
+def _check(name, value):
+    arr = np.asarray(value, dtype=float) if not isinstance(value, np.ndarray) else value.astype(float)
+    if not np.all(np.isfinite(arr)):
+        raise PiezobeamError(f"{name}: expected finite numbers")
+    if np.any(arr < 0):
+        raise PiezobeamError(f"{name}: must not be negative, got {arr[arr < 0].flat[0]:g}")
+    return arr
+
+
+def _as_array(name, value):
+    try:
+        return _check(name, value)
+    except (TypeError, ValueError):
+        raise PiezobeamError(f"{name}: expected numbers, got {value!r}") from None
+
+
+def _degrees(osc, F, G):
+    """True degree and factorable power of X of eq. (31) at each point (module docstring)."""
+    has_g = G != 0
+    degree = np.where(has_g, 5 if osc.eps1 != 0 else 4, 3 if osc.eps1 != 0 else 1)
+    forced = F != 0
+    degree = np.where(forced | has_g, degree, 0)
+    lowest = np.where(forced, 0, 3)
+    return degree, lowest
+
+
+def harmonic_balance(osc, omega, voltage, *, shape_at_point=1.0, strain_per_unit_p=float("nan")):
+    """Every single-harmonic steady state of eq. (26) at Omega and U0 (broadcast).
+
+    Solves eq. (31) for X = A^2 by batched companion-matrix eigenvalues, keeps the
+    positive real roots that satisfy both balance equations (29)-(30) after
+    back-substitution, and classifies each by the slow-flow Jacobian.  Where f U0 = 0,
+    p = 0 is a steady state and is reported as A = 0.
+
+    Parameters
+    ----------
+    osc : SingleModeOscillator
+    omega : array_like
+        Excitation circular frequency Omega >= 0, rad/s.
+    voltage : array_like
+        Voltage amplitude U0 >= 0, V.  Broadcast against ``omega`` to shape S.
+    shape_at_point : float, default 1
+        Phi(x) at the reporting point (only stored).
+    strain_per_unit_p : float, default NaN
+        Peak ceramic strain per unit A (only stored).
+
+    Returns
+    -------
+    SteadyStates
+
+    Examples
+    --------
+    >>> from piezobeam.hb import SingleModeOscillator, harmonic_balance
+    >>> osc = SingleModeOscillator(m=1.0, d=0.02, c=1.0, eps1=0.1, f=1.0)
+    >>> harmonic_balance(osc, 1.1, 0.05).count.item()
+    3
+    """
+    omega = _as_array("omega", omega)
+    voltage = _as_array("voltage", voltage)
+    omega, voltage = np.broadcast_arrays(omega, voltage)
+    shape = omega.shape
+    w, u = omega.ravel(), voltage.ravel()
+
+    rows, A, phase = _candidates(osc, w, u)
+    stable = is_stable(osc, w[rows], u[rows], A * np.cos(phase), A * np.sin(phase))
+    order = np.lexsort((A, rows))
+    rows, A, phase, stable = rows[order], A[order], phase[order], stable[order]
+    slot = _rank_within(rows)
+    amplitude, phi = np.full((w.size, MAX_BRANCHES), np.nan), np.full((w.size, MAX_BRANCHES), np.nan)
+    is_st = np.zeros((w.size, MAX_BRANCHES), bool)
+    amplitude[rows, slot], phi[rows, slot], is_st[rows, slot] = A, phase, stable
+    count = np.bincount(rows, minlength=w.size)
+
+    none = int(np.sum(count == 0))
+    message = ("" if none == 0 else
+               f"no bounded single-harmonic steady state at {none} of {count.size} point(s)")
+    return SteadyStates(
+        omega=omega, voltage=voltage,
+        amplitude=amplitude.reshape(shape + (MAX_BRANCHES,)), phase=phi.reshape(shape + (MAX_BRANCHES,)),
+        stable=is_st.reshape(shape + (MAX_BRANCHES,)), count=count.reshape(shape),
+        shape_at_point=float(shape_at_point), strain_per_unit_p=float(strain_per_unit_p),
+        success=none == 0, message=message or "ok", oscillator=osc,
+    )
+
+
+def _candidates(osc, w, u):
+    """Verified steady states as flat arrays (row, A, phi): roots of (31), and p = 0 if f U0 = 0."""
+    _, _, F, G = balance_terms(osc, w, u)
+    degree, lowest = _degrees(osc, F, G)
+    rows, X = positive_real_candidates(balance_polynomial(osc, w, u), degree, lowest)
+    A = np.sqrt(X)
+    phase = phase_of(osc, w[rows], u[rows], A)
+    ok = _satisfies_balance(osc, w[rows], u[rows], A, phase)
+    trivial = np.flatnonzero(F == 0)
+    return (np.concatenate([rows[ok], trivial]), np.concatenate([A[ok], np.zeros(trivial.size)]),
+            np.concatenate([phase[ok], np.zeros(trivial.size)]))
+
+
+def _satisfies_balance(osc, omega, voltage, A, phase):
+    """Back-substitution: (A, phi) makes both balance residuals vanish (relative test)."""
+    r = balance_residual(osc, omega, voltage, A * np.cos(phase), A * np.sin(phase))
+    k, D, F, G = balance_terms(osc, omega, voltage)
+    X = A * A
+    scale = np.abs(k) * A + D * A + 0.75 * abs(osc.eps1) * X * A + np.abs(F) + 0.75 * np.abs(G) * X
+    with np.errstate(invalid="ignore"):
+        return np.abs(r).max(axis=-1) <= _RESIDUAL_RTOL * scale

@@ -1,0 +1,174 @@
+"""Amplitude against voltage at a fixed frequency (the paper's Figs. 2 and 3).
+
+At fixed Omega and amplitude A the balance equations give the voltage explicitly:
+with P = U0 p, Q = U0 q (p = f + 3/4 g A^2, q = f + 1/4 g A^2),
+
+    U0(A) = A sqrt(K^2 / p^2 + D^2 / q^2),
+
+so the curve A(U0) is traced smoothly through its folds by sweeping A.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import _plot
+from .balance import phase_of
+from .stability import is_stable
+from .steady import SteadyStates, harmonic_balance
+
+__all__ = ["AmplitudeVoltage", "amplitude_vs_voltage", "voltage_curve"]
+
+
+def voltage_curve(osc, omega, amplitudes):
+    """U0 for which A is a single-harmonic steady amplitude at Omega, and its stability.
+
+    Parameters
+    ----------
+    osc : SingleModeOscillator
+    omega : float
+        Omega, rad/s.
+    amplitudes : array_like, shape (M,)
+        A, units of p.
+
+    Returns
+    -------
+    voltage : ndarray, shape (M,)
+        U0, V (NaN where p = 0 or q = 0).
+    stable : ndarray of bool, shape (M,)
+    """
+    A = np.asarray(amplitudes, float)
+    X = A * A
+    K = osc.c - osc.m * omega**2 + 0.75 * osc.eps1 * X
+    p = osc.f + 0.75 * osc.g * X
+    q = osc.f + 0.25 * osc.g * X
+    with np.errstate(divide="ignore", invalid="ignore"):
+        U = A * np.sqrt((K / p) ** 2 + (osc.d * omega / q) ** 2)
+    U = np.where(np.isfinite(U), U, np.nan)
+    phase = phase_of(osc, omega, np.nan_to_num(U), A)
+    stable = is_stable(osc, omega, U, A * np.cos(phase), A * np.sin(phase)) & np.isfinite(U)
+    return U, stable
+
+
+@dataclass(frozen=True, eq=False)
+class AmplitudeVoltage:
+    """Steady amplitude against voltage amplitude at one excitation frequency.
+
+    Attributes
+    ----------
+    states : SteadyStates, shape (V,)
+        All branches at each voltage.
+    linear_amplitude : ndarray, shape (V,)
+        |f U0| / sqrt((c - m Omega^2)^2 + (d Omega)^2), units of p.
+    curve_amplitude, curve_voltage : ndarray, shape (M,)
+        The amplitude-parametrised curve (for drawing through folds).
+    curve_stable : ndarray of bool, shape (M,)
+    strain_limit : float
+    amplitude_label : str
+    """
+
+    states: SteadyStates
+    linear_amplitude: np.ndarray
+    curve_amplitude: np.ndarray
+    curve_voltage: np.ndarray
+    curve_stable: np.ndarray
+    strain_limit: float = 1e-4
+    amplitude_label: str = "amplitude A"
+
+    @property
+    def voltage(self) -> np.ndarray:
+        return self.states.voltage
+
+    @property
+    def omega(self) -> float:
+        return float(self.states.omega.flat[0])
+
+    @property
+    def amplitude(self) -> np.ndarray:
+        """|Phi(x)| A of every branch, shape (V, 5)."""
+        return self.states.amplitude_at_point
+
+    @property
+    def linear_amplitude_at_point(self) -> np.ndarray:
+        return abs(self.states.shape_at_point) * self.linear_amplitude
+
+    @property
+    def peak_strain(self) -> np.ndarray:
+        return self.states.peak_strain
+
+    @property
+    def extrapolated(self) -> np.ndarray:
+        with np.errstate(invalid="ignore"):
+            return self.peak_strain > self.strain_limit
+
+    def plot(self, ax=None):
+        """Non-linear branches (stable solid, unstable dashed) beside the linear prediction.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+        """
+        ax = _plot.axes(ax)
+        s = abs(self.states.shape_at_point)
+        _plot.branches(ax, self.curve_voltage, s * self.curve_amplitude, self.curve_stable,
+                       label="harmonic balance")
+        ax.plot(self.voltage, self.linear_amplitude_at_point, ":", color="0.3", label="linear")
+        ax.set_xlim(0, np.nanmax(self.voltage))
+        ax.set_ylim(0, 1.1 * np.nanmax(np.concatenate([
+            s * self.curve_amplitude[np.isfinite(self.curve_voltage)], [np.nanmax(self.amplitude)]])))
+        ax.set_xlabel("voltage amplitude U0 (V)")
+        ax.set_ylabel(self.amplitude_label)
+        ax.set_title(f"f = {self.omega / _plot.TWO_PI:.4g} Hz", fontsize="medium")
+        _plot.shade_extrapolated(ax, _plot.amplitude_limit(
+            self.strain_limit, self.states.strain_per_unit_p, self.states.shape_at_point),
+            self.strain_limit)
+        ax.legend(loc="best", fontsize="small")
+        return ax
+
+
+def amplitude_vs_voltage(osc, omega, voltages, *, shape_at_point=1.0,
+                         strain_per_unit_p=float("nan"), strain_limit=1e-4,
+                         amplitude_label="amplitude A", curve_points=2000):
+    """Steady states at one frequency for a range of voltage amplitudes (paper Figs. 2/3).
+
+    Parameters
+    ----------
+    osc : SingleModeOscillator
+    omega : float
+        Omega, rad/s.
+    voltages : array_like, shape (V,)
+        U0 >= 0, V.
+    shape_at_point, strain_per_unit_p, strain_limit, amplitude_label
+        As for :func:`~piezobeam.hb.frf.frequency_response`.
+    curve_points : int
+        Points of the amplitude-parametrised curve.
+
+    Returns
+    -------
+    AmplitudeVoltage
+
+    Examples
+    --------
+    >>> from piezobeam.hb import SingleModeOscillator, amplitude_vs_voltage
+    >>> osc = SingleModeOscillator(m=1.0, d=0.02, c=1.0, eps1=-0.1, f=1.0)
+    >>> r = amplitude_vs_voltage(osc, 1.0, [0.001, 0.01])
+    >>> bool(r.amplitude[1, 0] < r.linear_amplitude[1])
+    True
+    """
+    voltages = np.atleast_1d(np.asarray(voltages, float))
+    omega = float(omega)
+    states = harmonic_balance(osc, omega, voltages, shape_at_point=shape_at_point,
+                              strain_per_unit_p=strain_per_unit_p)
+    linear = osc.linear_amplitude(omega, voltages)
+    top = np.nanmax(np.concatenate([states.amplitude.ravel(), [0.0]]))
+    if top == 0:
+        top = float(np.nanmax(np.where(np.isfinite(linear), linear, 0.0)))
+    A = np.linspace(0.0, 1.05 * top, int(curve_points)) if top > 0 else np.zeros(1)
+    U, stable = voltage_curve(osc, omega, A)
+    inside = U <= voltages.max()
+    return AmplitudeVoltage(states=states, linear_amplitude=linear, curve_amplitude=A,
+                            curve_voltage=np.where(inside, U, np.nan),
+                            curve_stable=stable & inside, strain_limit=float(strain_limit),
+                            amplitude_label=amplitude_label)

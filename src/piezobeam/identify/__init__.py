@@ -1,0 +1,23 @@
+"""Identification of the non-linear material parameters from measurements (section 5).
+
+- :func:`read_measurements`, :func:`read_csv`, :func:`write_csv`, :class:`Curve` -- data files
+- :func:`synthesize` -- synthetic measurements from a system
+- :func:`fit` -> :class:`FitResult` -- least squares with statistics and identifiability
+- :func:`validate`, :func:`predict` -- a system's prediction of another measured curve
+
+docs/identification.md describes the file format, the fit and the identifiability analysis.
+"""
+
+from .data import KINDS, Curve, parse_csv, read_csv, read_measurements, write_csv
+from .fit import LOSSES, fit
+from .parameters import PARAMETERS
+from .problem import RESIDUALS
+from .result import Calibration, Combination, Estimate, FitResult, Validation
+from .synth import synthesize
+from .validate import predict, validate
+
+__all__ = [
+    "Curve", "KINDS", "read_csv", "read_measurements", "parse_csv", "write_csv",
+    "synthesize", "fit", "FitResult", "Estimate", "Combination", "Calibration",
+    "validate", "predict", "Validation", "PARAMETERS", "LOSSES", "RESIDUALS",
+]

@@ -1,0 +1,180 @@
+"""Single-mode coefficients of eq. (26) as functions of the parameters being identified.
+
+The section law (piezobeam.system.section) is linear in the enthalpy coefficients, so for
+fixed E_c^(0), d31^(0), geometry and shape functions every single-mode coefficient is
+affine in the four non-linear material scalars of the fitted material,
+
+    mu = (E1, E2, gamma1, gamma2),   gamma1 = E0 d1 + E1 d0,   gamma2 = E0 d2 + E2 d0 + E1 d1,
+
+(eq. 9): eps1 and q are proportional to E2 and E1, h to gamma1, g to gamma2, while m, c and
+f do not depend on mu at all.  :class:`CoefficientTemplates` builds that affine map once
+from five calls of :func:`piezobeam.rom.reduced_model` with the modes computed once
+(``modal=``), after which one evaluation costs microseconds.  Damping is d = alpha m +
+beta c (eq. 28).
+
+A *frequency scale* s multiplies the linear stiffness, c -> s^2 c, leaving the forcing and
+the non-linear terms unchanged.  :func:`scale_stiffness` realises it on a system: E_b and
+every E_c^(0) times s^2, d31^(0) divided by s^2 (so gamma0 = E0 d0 and the forcing stay)
+and d31^(1), d31^(2) re-expressed so that gamma1 and gamma2 stay; the shape functions are
+unchanged and every frequency is multiplied by s.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from ..system import Material, PiezoBeam
+
+__all__ = ["Coefficients", "CoefficientTemplates", "nonlinear_scalars", "scale_material",
+           "scale_stiffness", "MATERIAL_PARAMETERS"]
+
+MATERIAL_PARAMETERS = ("youngs_modulus_1", "youngs_modulus_2", "d31_1", "d31_2")
+_NAMES = ("eps1", "q", "h", "g")  # driven by E1 -> q, E2 -> eps1, gamma1 -> h, gamma2 -> g
+
+
+@dataclass(frozen=True)
+class Coefficients:
+    """The coefficients of eq. (26) for one mode (the fields of SingleModeOscillator)."""
+
+    m: float
+    d: float
+    c: float
+    eps1: float
+    f: float
+    g: float = 0.0
+    q: float = 0.0
+    h: float = 0.0
+
+    def oscillator(self):
+        """As a :class:`piezobeam.hb.SingleModeOscillator`."""
+        from ..hb import SingleModeOscillator
+
+        return SingleModeOscillator(self.m, self.d, self.c, self.eps1, self.f, self.g, self.q, self.h)
+
+    @property
+    def natural_frequency(self) -> float:
+        """sqrt(c/m), rad/s."""
+        return float(np.sqrt(self.c / self.m))
+
+
+def nonlinear_scalars(material: Material) -> np.ndarray:
+    """mu = (E1, E2, gamma1, gamma2) of eq. (9), shape (4,)."""
+    return np.array([material.youngs_modulus_1, material.youngs_modulus_2,
+                     material.gamma1, material.gamma2])
+
+
+def scale_material(material: Material, s: float) -> Material:
+    """The material with E0 s^2 and d0 / s^2, with gamma0, gamma1, gamma2, E1, E2 kept."""
+    if s == 1.0:
+        return material
+    e0, d0 = material.youngs_modulus * s * s, material.d31 / (s * s)
+    d1 = (material.gamma1 - material.youngs_modulus_1 * d0) / e0
+    d2 = (material.gamma2 - material.youngs_modulus_2 * d0 - material.youngs_modulus_1 * d1) / e0
+    return replace(material, youngs_modulus=e0, d31=d0, d31_1=d1, d31_2=d2)
+
+
+def scale_stiffness(system: PiezoBeam, s: float) -> PiezoBeam:
+    """The system whose linear stiffness is s^2 times larger, all else equal (module docstring)."""
+    if s == 1.0:
+        return system
+    beam = replace(system.beam, youngs_modulus=system.beam.youngs_modulus * s * s)
+    materials = tuple(scale_material(m, s) for m in system.materials)
+    return replace(system, beam=beam, materials=materials)
+
+
+def _with_scalars(material: Material, mu) -> Material:
+    """The material whose (E1, E2, gamma1, gamma2) are ``mu`` (E0, d0 unchanged)."""
+    e1, e2, g1, g2 = (float(v) for v in mu)
+    e0, d0 = material.youngs_modulus, material.d31
+    d1 = (g1 - e1 * d0) / e0
+    d2 = (g2 - e2 * d0 - e1 * d1) / e0
+    return replace(material, youngs_modulus_1=e1, youngs_modulus_2=e2, d31_1=d1, d31_2=d2)
+
+
+@dataclass(frozen=True, eq=False)
+class CoefficientTemplates:
+    """Affine map from (s, alpha, beta, mu) to the single-mode coefficients of some modes.
+
+    Attributes
+    ----------
+    modes : tuple of int
+        0-based mode indices.
+    mass, stiffness, forcing : ndarray, shape (k,)
+        m, c, f of each mode (at s = 1).
+    base : ndarray, shape (k, 4)
+        (eps1, q, h, g) with the fitted material's mu = 0 (other materials' contributions).
+    slope : ndarray, shape (k, 4, 4)
+        d(eps1, q, h, g) / d mu.
+    material : str
+        The fitted material.
+    strain_per_unit_p : ndarray, shape (k,)
+        Peak ceramic strain per unit modal amplitude of each mode (NaN if unknown).
+    """
+
+    modes: tuple
+    mass: np.ndarray
+    stiffness: np.ndarray
+    forcing: np.ndarray
+    base: np.ndarray
+    slope: np.ndarray
+    material: str
+    strain_per_unit_p: np.ndarray
+
+    @classmethod
+    def build(cls, system: PiezoBeam, material: str, modes, modal) -> "CoefficientTemplates":
+        """From five reduced models of ``system`` on the precomputed ``modal`` shapes.
+
+        Parameters
+        ----------
+        system : PiezoBeam
+        material : str
+            Name of the material whose non-linear scalars vary.
+        modes : sequence of int
+            0-based indices of the modes needed.
+        modal : ModalResult
+            Shape functions of ``system`` holding at least max(modes) + 1 modes.
+        """
+        modes = tuple(sorted(set(int(k) for k in modes)))
+        mat = system.material(material)
+        ref = max(abs(mat.youngs_modulus), 1.0)
+        probes = [np.zeros(4)] + [np.eye(4)[i] * ref for i in range(4)]
+        values = [_diagonal(system.with_materials(_with_scalars(mat, mu)), modes, modal)
+                  for mu in probes]
+        lin, nl0, strain = values[0]
+        slope = np.stack([(v[1] - nl0) / ref for v in values[1:]], axis=-1)  # (k, 4, 4)
+        return cls(modes=modes, mass=lin[:, 0], stiffness=lin[:, 1], forcing=lin[:, 2],
+                   base=nl0, slope=slope, material=material, strain_per_unit_p=strain)
+
+    def coefficients(self, mu, alpha: float, beta: float, s: float = 1.0) -> dict[int, Coefficients]:
+        """Coefficients of every mode for mu = (E1, E2, gamma1, gamma2), damping and scale s.
+
+        Returns
+        -------
+        dict
+            0-based mode index -> :class:`Coefficients`.
+        """
+        nl = self.base + self.slope @ np.asarray(mu, dtype=float)
+        c = s * s * self.stiffness
+        d = alpha * self.mass + beta * c
+        return {k: Coefficients(m=self.mass[i], d=d[i], c=c[i], eps1=nl[i, 0], f=self.forcing[i],
+                                g=nl[i, 3], q=nl[i, 1], h=nl[i, 2])
+                for i, k in enumerate(self.modes)}
+
+    def natural_frequencies(self, s: float = 1.0) -> np.ndarray:
+        """sqrt(c/m) of each mode, rad/s, shape (k,)."""
+        return s * np.sqrt(self.stiffness / self.mass)
+
+
+def _diagonal(system: PiezoBeam, modes, modal):
+    """(m, c, f), (eps1, q, h, g) and strain per unit p of each mode, shapes (k, 3), (k, 4), (k,)."""
+    from ..rom import reduced_model
+
+    rom = reduced_model(system, modes=modes, modal=modal)
+    i = np.arange(len(modes))
+    lin = np.stack([rom.mass[i, i], rom.stiffness[i, i], rom.forcing[i]], axis=-1)
+    nl = np.stack([rom.cubic[i, i, i, i], rom.quadratic[i, i, i], rom.parametric_linear[i, i],
+                   rom.parametric_quadratic[i, i, i]], axis=-1)
+    strain = np.asarray(rom.peak_strain(np.eye(len(modes))), dtype=float).reshape(len(modes))
+    return lin, nl, strain

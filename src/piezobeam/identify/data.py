@@ -1,0 +1,350 @@
+"""Measurement files: CSV tables of steady amplitudes, with units in the header.
+
+One row is one measured steady state: the voltage amplitude U0, the excitation frequency,
+the amplitude of the fundamental harmonic of the deflection and the point it was measured
+at.  Quantity columns are named ``NAME_UNIT`` (``voltage_V``, ``frequency_Hz``,
+``amplitude_mm``, ``point_cm``, ``amplitude_um`` ...); the unit is read with pint.  Optional
+text columns: ``curve`` (a label grouping rows into curves), ``kind`` (``amplitude``,
+``backbone`` or ``sweep``) and ``mode`` (1-based).  Lines starting with ``#`` are comments.
+Every error is a :class:`~piezobeam.errors.DataError` naming the file and the line
+(docs/identification.md).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import DataError
+
+__all__ = ["Curve", "KINDS", "read_csv", "read_measurements", "write_csv"]
+
+#: Curve kinds: amplitude against voltage at a fixed frequency, the peak amplitude of the
+#: resonance against voltage (``frequency_Hz`` is the frequency of the peak), and a
+#: frequency sweep at a fixed voltage.
+KINDS = ("amplitude", "backbone", "sweep")
+_KIND_ALIASES = {
+    "amplitude": "amplitude", "voltage": "amplitude", "amplitude_vs_voltage": "amplitude",
+    "backbone": "backbone", "peak": "backbone", "resonance": "backbone",
+    "sweep": "sweep", "frequency": "sweep", "frequency_response": "sweep",
+}
+# quantity -> (SI unit, required)
+_QUANTITIES = {"voltage": "V", "frequency": "Hz", "amplitude": "m", "point": "m"}
+_TEXT = ("curve", "kind", "mode")
+
+
+@dataclass(frozen=True, eq=False)
+class Curve:
+    """One measured curve: steady amplitudes at a point against voltage or frequency.
+
+    Attributes
+    ----------
+    kind : {'amplitude', 'backbone', 'sweep'}
+    voltage : ndarray, shape (n,)
+        Voltage amplitude U0, V.
+    frequency_hz : ndarray, shape (n,)
+        Excitation frequency (for ``backbone``: the frequency of the peak), Hz.
+    amplitude : ndarray, shape (n,)
+        Amplitude of the fundamental harmonic of w at ``point``, m.
+    point : ndarray, shape (n,)
+        Measurement point x, m.
+    mode : int or None
+        1-based mode the curve belongs to; None: the mode nearest in frequency.
+    label : str
+    source : str
+        File name (or ``<synthetic>``).
+    lines : ndarray of int, shape (n,)
+        Line of each row in ``source``.
+    """
+
+    kind: str
+    voltage: np.ndarray
+    frequency_hz: np.ndarray
+    amplitude: np.ndarray
+    point: np.ndarray
+    mode: int | None = None
+    label: str = ""
+    source: str = "<synthetic>"
+    lines: np.ndarray | None = None
+
+    def __post_init__(self):
+        if self.kind not in KINDS:
+            raise ValueError(f"unknown curve kind {self.kind!r}; expected one of {', '.join(KINDS)}")
+        n = np.size(self.amplitude)
+        for name in ("voltage", "frequency_hz", "amplitude", "point"):
+            value = np.broadcast_to(np.asarray(getattr(self, name), dtype=float), (n,)).copy()
+            value.flags.writeable = False
+            object.__setattr__(self, name, value)
+        if self.lines is None:
+            object.__setattr__(self, "lines", np.arange(1, n + 1))
+
+    def __len__(self) -> int:
+        return self.amplitude.size
+
+    @property
+    def omega(self) -> np.ndarray:
+        """Excitation circular frequency Omega = 2 pi f, rad/s, shape (n,)."""
+        return 2.0 * np.pi * self.frequency_hz
+
+    @property
+    def abscissa(self) -> tuple[np.ndarray, str]:
+        """The swept quantity and its axis label (frequency for a sweep, else voltage)."""
+        if self.kind == "sweep":
+            return self.frequency_hz, "frequency (Hz)"
+        return self.voltage, "voltage amplitude U0 (V)"
+
+    @property
+    def name(self) -> str:
+        """A readable name: the label, or kind, mode and source."""
+        if self.label:
+            return self.label
+        mode = f" mode {self.mode}" if self.mode else ""
+        return f"{self.kind}{mode} ({Path(self.source).name})"
+
+    def with_amplitude(self, amplitude) -> "Curve":
+        """The same curve with other amplitudes (m)."""
+        return replace(self, amplitude=np.asarray(amplitude, dtype=float))
+
+
+def read_measurements(*paths, point: float | None = None) -> tuple[Curve, ...]:
+    """Read one or more measurement files.
+
+    Parameters
+    ----------
+    *paths : str or Path
+    point : float, optional
+        Measurement point x, m, for files without a ``point_*`` column.
+
+    Returns
+    -------
+    tuple of Curve
+        The curves of every file, in file order.
+
+    Raises
+    ------
+    DataError
+        Naming the file and line of the first problem.
+    """
+    if not paths:
+        raise DataError("no measurement files given")
+    return tuple(c for p in paths for c in read_csv(p, point=point))
+
+
+def read_csv(path, point: float | None = None) -> tuple[Curve, ...]:
+    """Read a measurement file (module docstring); see :func:`read_measurements`."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8-sig")
+    except OSError as err:
+        raise DataError(f"{path}: cannot read: {err.strerror}") from None
+    except UnicodeDecodeError:
+        raise DataError(f"{path}: not a text (UTF-8) file") from None
+    return parse_csv(text, str(path), point=point)
+
+
+def parse_csv(text: str, source: str = "<string>", point: float | None = None) -> tuple[Curve, ...]:
+    """Parse the text of a measurement file; ``source`` names it in errors."""
+    rows = [(i, line) for i, line in enumerate(text.splitlines(), start=1)
+            if line.strip() and not line.lstrip().startswith("#")]
+    if not rows:
+        last = max(1, len(text.splitlines()))
+        raise DataError(f"{source}:{last}: empty file: expected a header line and data rows")
+    header_line, header = rows[0]
+    columns = _header(next(csv.reader([header])), source, header_line, point)
+    if len(rows) == 1:
+        raise DataError(f"{source}:{header_line}: no data rows after the header")
+    table = [_row(fields, columns, source, i) for i, fields in
+             ((i, next(csv.reader([line]))) for i, line in rows[1:])]
+    return _curves(table, columns, source, point)
+
+
+@dataclass(frozen=True)
+class _Column:
+    index: int
+    quantity: str
+    factor: float = 1.0  # to SI
+
+
+def _header(names, source, line, point) -> dict[str, _Column]:
+    columns: dict[str, _Column] = {}
+    for index, raw in enumerate(names):
+        name = raw.strip()
+        quantity, _, unit = name.partition("_")
+        quantity = quantity.lower()
+        if name.lower() in _TEXT:
+            quantity, factor = name.lower(), 1.0
+        elif quantity in _QUANTITIES:
+            if not unit:
+                raise DataError(f"{source}:{line}: column {name!r} needs a unit, e.g. "
+                                f"{quantity}_{'mm' if _QUANTITIES[quantity] == 'm' else _QUANTITIES[quantity]}")
+            factor = _unit_factor(unit, quantity, name, source, line)
+        else:
+            continue  # extra columns (notes, phase ...) are ignored
+        if quantity in columns:
+            raise DataError(f"{source}:{line}: more than one {quantity} column")
+        columns[quantity] = _Column(index, quantity, factor)
+    required = ["voltage", "frequency", "amplitude"] + (["point"] if point is None else [])
+    missing = [q for q in required if q not in columns]
+    if missing:
+        hint = " (or give the point as an option)" if "point" in missing else ""
+        raise DataError(f"{source}:{line}: missing column(s) "
+                        f"{', '.join(q + '_UNIT' for q in missing)}{hint}; header is {', '.join(names)}")
+    return columns
+
+
+def _unit_factor(unit, quantity, column, source, line) -> float:
+    import pint
+
+    from ..system.units import _registry
+
+    target = _QUANTITIES[quantity]
+    if quantity == "frequency" and "rad" in unit:
+        raise DataError(f"{source}:{line}: column {column!r}: give the frequency in Hz "
+                        "(cycles per second), not as a circular frequency")
+    ureg = _registry()
+    try:
+        return float(ureg.Quantity(1.0, unit).to(target).magnitude)
+    except pint.errors.DimensionalityError:
+        raise DataError(f"{source}:{line}: column {column!r}: unit {unit!r} is not a "
+                        f"{quantity} unit (expected something convertible to {target})") from None
+    except Exception:  # pint raises several types for unparsable units
+        raise DataError(f"{source}:{line}: column {column!r}: unknown unit {unit!r}") from None
+
+
+def _row(fields, columns, source, line) -> dict:
+    width = max(c.index for c in columns.values()) + 1
+    if len(fields) < width:
+        raise DataError(f"{source}:{line}: expected at least {width} fields, got {len(fields)}")
+    out: dict = {"line": line}
+    for q, col in columns.items():
+        text = fields[col.index].strip()
+        if q in ("curve", "kind"):
+            out[q] = text
+        elif q == "mode":
+            out[q] = _mode(text, source, line)
+        else:
+            out[q] = _number(text, q, col, source, line)
+    if "kind" in out:
+        out["kind"] = _kind(out["kind"], source, line)
+    return out
+
+
+def _number(text, quantity, col, source, line) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise DataError(f"{source}:{line}: {quantity}: not a number: {text!r}") from None
+    if not math.isfinite(value):
+        raise DataError(f"{source}:{line}: {quantity}: expected a finite number, got {text!r}")
+    if value < 0:
+        raise DataError(f"{source}:{line}: {quantity}: must not be negative, got {text}")
+    if quantity == "frequency" and value == 0:
+        raise DataError(f"{source}:{line}: frequency: must be positive, got {text}")
+    return value * col.factor
+
+
+def _mode(text, source, line) -> int | None:
+    if text == "":
+        return None
+    try:
+        mode = int(text)
+    except ValueError:
+        raise DataError(f"{source}:{line}: mode: expected a positive integer, got {text!r}") from None
+    if mode < 1:
+        raise DataError(f"{source}:{line}: mode: expected a positive integer (1 = first mode), got {text}")
+    return mode
+
+
+def _kind(text, source, line) -> str:
+    key = text.strip().lower().replace("-", "_").replace(" ", "_")
+    if key == "":
+        return ""
+    if key not in _KIND_ALIASES:
+        raise DataError(f"{source}:{line}: kind: unknown curve kind {text!r}; "
+                        f"expected one of {', '.join(KINDS)}")
+    return _KIND_ALIASES[key]
+
+
+def _curves(table, columns, source, point) -> tuple[Curve, ...]:
+    groups: dict[tuple, list] = {}
+    for row in table:
+        key = (row.get("curve", ""), row.get("kind", ""), row.get("mode"))
+        if "curve" in row:
+            key = (row["curve"],)
+        groups.setdefault(key, []).append(row)
+    return tuple(_curve(rows, source, point) for rows in groups.values())
+
+
+def _curve(rows, source, point) -> Curve:
+    first = rows[0]["line"]
+    for field in ("kind", "mode"):
+        values = {r.get(field) for r in rows}
+        if len(values) > 1:
+            bad = next(r for r in rows if r.get(field) != rows[0].get(field))
+            raise DataError(f"{source}:{bad['line']}: {field} differs within curve "
+                            f"{rows[0].get('curve', '')!r} (started line {first})")
+    col = lambda q: np.array([r[q] for r in rows], dtype=float)  # noqa: E731
+    voltage, frequency = col("voltage"), col("frequency")
+    kind = rows[0].get("kind") or _infer_kind(voltage, frequency, source, first)
+    return Curve(
+        kind=kind, voltage=voltage, frequency_hz=frequency, amplitude=col("amplitude"),
+        point=col("point") if "point" in rows[0] else np.full(len(rows), float(point)),
+        mode=rows[0].get("mode"), label=rows[0].get("curve", ""), source=source,
+        lines=np.array([r["line"] for r in rows]),
+    )
+
+
+def _infer_kind(voltage, frequency, source, line) -> str:
+    varies = lambda a: np.ptp(a) > 1e-9 * max(np.max(np.abs(a)), 1e-300)  # noqa: E731
+    if varies(frequency) and varies(voltage):
+        raise DataError(f"{source}:{line}: both voltage and frequency vary within the curve; "
+                        "add a kind column (amplitude, backbone or sweep)")
+    return "sweep" if varies(frequency) else "amplitude"
+
+
+def write_csv(path, curves, amplitude_unit: str = "mm", point_unit: str = "mm",
+              comment: str | None = None) -> str:
+    """Write curves to a measurement file that :func:`read_csv` reads back.
+
+    Parameters
+    ----------
+    path : str, Path or None
+        Destination; None only returns the text.
+    curves : Curve or sequence of Curve
+    amplitude_unit, point_unit : str
+        Length units of the amplitude and point columns.
+    comment : str, optional
+        Written as ``#`` comment lines above the header.
+
+    Returns
+    -------
+    str
+        The CSV text.
+    """
+    if isinstance(curves, Curve):
+        curves = (curves,)
+    from ..system.units import _registry
+
+    ureg = _registry()
+    fa = float(ureg.Quantity(1.0, "m").to(amplitude_unit).magnitude)
+    fp = float(ureg.Quantity(1.0, "m").to(point_unit).magnitude)
+    buf = io.StringIO()
+    for line in (comment or "").splitlines():
+        buf.write(f"# {line}\n")
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(["curve", "kind", "mode", "voltage_V", "frequency_Hz",
+                     f"amplitude_{amplitude_unit}", f"point_{point_unit}"])
+    for i, c in enumerate(curves):
+        label = c.label or f"curve{i + 1}"
+        for u, f, a, x in zip(c.voltage, c.frequency_hz, c.amplitude, c.point):
+            writer.writerow([label, c.kind, "" if c.mode is None else c.mode,
+                             repr(float(u)), repr(float(f)), repr(float(a * fa)), repr(float(x * fp))])
+    text = buf.getvalue()
+    if path is not None:
+        Path(path).write_text(text, encoding="utf-8")
+    return text

@@ -1,0 +1,120 @@
+"""Identifiability in words: combinations, what they act on, and which data would help.
+
+The single-mode coefficients the data can see (docs/identification.md):
+
+- eps1 = K3 is proportional to E_c^(2) (times 2 under the printed convention);
+- g = G2 to gamma2 = E0 d2 + E2 d0 + E1 d1 (its sign flipped under the printed convention);
+- d = alpha m + beta c, one number per mode;
+- q (E_c^(1)) and h (gamma1) vanish for a symmetric layout, and in any layout the
+  fundamental harmonic does not see them (they give only a constant and 2 Omega).
+
+So from fundamental-harmonic amplitudes at most E2, gamma2 and one damping value per mode
+(plus a frequency scale) are determined.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .parameters import FREQUENCY_SCALE, SYMBOLS, UNITS
+
+__all__ = ["COEFFICIENT_LABELS", "describe", "suggestions", "format_value"]
+
+COEFFICIENT_LABELS = {
+    "d": "d (damping, alpha m + beta c)",
+    "c": "c (linear stiffness, frequency)",
+    "eps1": "eps1 (cubic stiffness, from E_c^(2))",
+    "g": "g (parametric term, from gamma2 = E0 d2 + E2 d0 + E1 d1)",
+    "q": "q (quadratic stiffness, from E_c^(1))",
+    "h": "h (parametric linear term, from gamma1 = E0 d1 + E1 d0)",
+}
+
+
+def format_value(value: float, unit: str = "") -> str:
+    """``1.234e+18 Pa`` style."""
+    if value is None or not np.isfinite(value):
+        return "n/a"
+    return f"{value:.4g}{' ' + unit if unit else ''}"
+
+
+def describe(vector, names, scale, rows=None, row_labels=()) -> tuple[str, str]:
+    """A direction in the dimensionless parameter space, in words.
+
+    Parameters
+    ----------
+    vector : ndarray, shape (p,)
+        Unit vector in x = value / scale coordinates.
+    names : sequence of str
+    scale : ndarray, shape (p,)
+    rows : ndarray, shape (m, p), optional
+        Row-normalised structural Jacobian of the coefficients; gives "acts on".
+    row_labels : sequence of (coefficient, mode) pairs, length m
+
+    Returns
+    -------
+    weights : str
+        e.g. ``+0.96 d31_2/(0.0213 m/V) - 0.28 youngs_modulus_2/(6.7e+18 Pa)``.
+    acts_on : str
+        The coefficients it moves, with shares.
+    """
+    v = np.asarray(vector, float)
+    if v[np.argmax(np.abs(v))] < 0:
+        v = -v
+    order = np.argsort(-np.abs(v))
+    terms = []
+    for i in order:
+        if abs(v[i]) < 0.01:
+            continue
+        unit = UNITS[names[i]]
+        per = (f"/({scale[i]:.3g}{' ' + unit if unit else ''})" if np.isfinite(scale[i])
+               else " (no effect)")
+        terms.append(f"{'-' if v[i] < 0 else '+'}{abs(v[i]):.3f} {names[i]}{per}")
+    weights = " ".join(terms) if terms else "(none)"
+    return weights, _acts_on(v, rows, row_labels)
+
+
+def _acts_on(v, rows, labels) -> str:
+    if rows is None or len(labels) == 0:
+        return ""
+    effect = np.asarray(rows) @ v
+    total = float(np.sum(effect**2))
+    if total < 1e-16:
+        return "no single-mode coefficient (no effect on the model)"
+    share = effect**2 / total
+    parts = [f"{COEFFICIENT_LABELS[c].split(' (')[0]} of mode {k} {100 * s:.0f} %"
+             for (c, k), s in sorted(zip(labels, share), key=lambda t: -t[1]) if s >= 0.01]
+    return ", ".join(parts)
+
+
+def suggestions(not_identifiable, modes_used, kinds) -> list[str]:
+    """What data would separate the parameters that were not determined individually."""
+    bad = set(not_identifiable)
+    out = []
+    if bad & {"youngs_modulus_1", "d31_1"}:
+        out.append(
+            "E_c^(1) and d31^(1) enter the fundamental-harmonic response only through the product "
+            "E1 d1 in gamma2 = E0 d2 + E2 d0 + E1 d1; their own terms (q from E1, h from gamma1) vanish "
+            "for a symmetric layout and give only a constant and the 2 Omega harmonic in any layout. "
+            "To separate them use an asymmetric layout (a patch on one face, or patches shifted "
+            "against each other) and measure the 2 Omega harmonic; otherwise fix them (do not fit them).")
+    if "d31_2" in bad:
+        out.append(
+            "d31^(2) is only determined within gamma2 = E0 d2 + E2 d0 + E1 d1: with E_c^(1) and d31^(1) "
+            "fixed (not fitted) the data give d31^(2).")
+    if "youngs_modulus_2" in bad:
+        out.append(
+            "E_c^(2) (through eps1) and gamma2 (through g) need curves that weigh them differently: "
+            "amplitude-vs-voltage curves at two frequencies, or a curve through resonance plus a "
+            "backbone.")
+    if bad & {"alpha", "beta"}:
+        out.append(
+            f"alpha and beta enter as d_k = alpha m_k + beta c_k, one number per mode; the data use "
+            f"mode(s) {', '.join(str(k + 1) for k in modes_used)}. Add a curve of another mode "
+            "(e.g. the backbone at the second resonance) to separate them, or fit only one.")
+    if FREQUENCY_SCALE in bad:
+        out.append("the frequency scale needs data through or near resonance (a sweep or a backbone).")
+    return out
+
+
+def symbol(name: str) -> str:
+    return SYMBOLS.get(name, name)

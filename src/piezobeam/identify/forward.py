@@ -1,0 +1,286 @@
+"""The forward model: measured curves predicted by the single-mode harmonic balance.
+
+For every curve one mode k is used (the curve's ``mode``, else the mode whose natural
+frequency is nearest the curve's frequencies), with the single-mode equation (26) and the
+single-harmonic balance of section 4.3.  The amplitude at a point x is |Phi_k(x)| A.
+
+Branch matching.  Where the balance has several steady states, a measured amplitude is
+compared with the *nearest stable branch* (nearest of all branches if none is reported
+stable).  A measured steady state is stable by definition, and a file does not record the
+sweep history (up or down, dwell times), so continuation along increasing voltage would
+have to guess it and would make the residual jump whenever a fold of the model crosses a
+data point; the nearest stable branch needs no history, lets one file hold both sweep
+directions, and coincides with continuation whenever the data lie on the continued branch.
+Its residual is continuous except where two branches are equidistant.
+
+Backbone curves (peak amplitude against voltage) are predicted by the top of the
+frequency response: where both balance equations hold and dA/dOmega = 0,
+
+    kappa + 3/4 eps1 X = d^2 P^2 / (2 m Q^2),    P = f + 3/4 g X,   Q = f + 1/4 g X,
+
+which with eq. (31) leaves the quartic in X = A^2 (docs/identification.md)
+
+    d^2 X Q^2 (c + 3/4 eps1 X) / m - d^4 X P^2 / (4 m^2) - U0^2 Q^4 = 0;
+
+its admissible root nearest the linear resonance is the peak (softening adds a
+stationary point far below resonance, where c + 3/4 eps1 X -> 0) and Omega^2 = (c + 3/4 eps1 X - d^2 P^2/(2 m Q^2)) / m
+its frequency (the same condition as :func:`piezobeam.hb.backbone`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable, Sequence
+
+import numpy as np
+from numpy.polynomial import polynomial as P
+
+from .coefficients import Coefficients
+from .data import Curve
+
+__all__ = ["ForwardModel", "CurveSetup", "harmonic_balance_solver", "peak_response",
+           "nearest_branch", "choose_mode", "root_sensitivity", "balance_function", "peak_function"]
+
+Solver = Callable[[Coefficients, np.ndarray, np.ndarray], tuple]
+
+
+def harmonic_balance_solver(coefficients: Coefficients, omega, voltage):
+    """All single-harmonic steady states from :func:`piezobeam.hb.harmonic_balance`.
+
+    Parameters
+    ----------
+    coefficients : Coefficients
+    omega, voltage : ndarray, shape (n,)
+        Omega (rad/s) and U0 (V).
+
+    Returns
+    -------
+    amplitude : ndarray, shape (n, B)
+        A of every branch (units of p), ascending, NaN-padded.
+    stable : ndarray of bool, shape (n, B)
+    """
+    from ..hb import harmonic_balance
+
+    states = harmonic_balance(coefficients.oscillator(), omega, voltage)
+    return states.amplitude, states.stable
+
+
+def peak_response(coefficients: Coefficients, voltage):
+    """Peak amplitude of the frequency response and its frequency (module docstring).
+
+    Parameters
+    ----------
+    coefficients : Coefficients
+    voltage : array_like, shape (n,)
+        U0, V.
+
+    Returns
+    -------
+    amplitude : ndarray, shape (n,)
+        Peak A, units of p (NaN where the response has no top, e.g. a runaway branch).
+    omega : ndarray, shape (n,)
+        Omega at the peak, rad/s.
+    """
+    from ..hb.roots import positive_real_roots
+
+    k = coefficients
+    U = np.atleast_1d(np.asarray(voltage, dtype=float))
+    Pp, Qp = np.array([k.f, 0.75 * k.g]), np.array([k.f, 0.25 * k.g])
+    Q2 = P.polymul(Qp, Qp)
+    t1 = k.d**2 / k.m * P.polymul(P.polymul([0.0, 1.0], Q2), [k.c, 0.75 * k.eps1])
+    t2 = k.d**4 / (4 * k.m**2) * P.polymul([0.0, 1.0], P.polymul(Pp, Pp))
+    t3 = P.polymul(Q2, Q2)
+    coef = _pad(P.polysub(t1, t2), 5)[None, :] - (U * U)[:, None] * _pad(t3, 5)[None, :]
+    nonzero = np.abs(coef) > 1e-300
+    degree = np.where(nonzero.any(axis=1), 4 - np.argmax(nonzero[:, ::-1], axis=1), 0)
+    X = positive_real_roots(coef, degree)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        Pv, Qv = k.f + 0.75 * k.g * X, k.f + 0.25 * k.g * X
+        w2 = (k.c + 0.75 * k.eps1 * X - k.d**2 * Pv**2 / (2 * k.m * Qv**2)) / k.m
+    X = np.where(np.isfinite(w2) & (w2 > 0), X, np.nan)
+    # Softening also has a stationary point far below resonance, where c + 3/4 eps1 X -> 0;
+    # the resonance peak is the admissible root nearest the linear natural frequency.
+    with np.errstate(divide="ignore", invalid="ignore"):
+        distance = np.where(np.isfinite(X), np.abs(np.log(w2 * k.m / k.c)), np.inf)
+    pick = np.argmin(distance, axis=1)[:, None]
+    have = np.isfinite(distance).any(axis=1)
+    amplitude = np.where(have, np.sqrt(np.take_along_axis(np.nan_to_num(X), pick, axis=1)[:, 0]), np.nan)
+    omega = np.where(have, np.sqrt(np.abs(np.take_along_axis(np.nan_to_num(w2), pick, axis=1)[:, 0])), np.nan)
+    zero = U == 0
+    return np.where(zero, 0.0, amplitude), np.where(zero, np.sqrt(k.c / k.m), omega)
+
+
+def balance_function(X, c, d, eps1, g, m, f, omega, voltage):
+    """G = X (K^2 Q^2 + D^2 P^2) - P^2 Q^2 of eq. (31); zero on a steady state."""
+    K = c - m * omega**2 + 0.75 * eps1 * X
+    D = d * omega
+    P = voltage * (f + 0.75 * g * X)
+    Q = voltage * (f + 0.25 * g * X)
+    return X * (K * K * Q * Q + D * D * P * P) - P * P * Q * Q
+
+
+def peak_function(X, c, d, eps1, g, m, f, omega, voltage):
+    """The quartic of the resonance peak (module docstring); ``omega`` is unused."""
+    P = f + 0.75 * g * X
+    Q = f + 0.25 * g * X
+    return (d * d * X * Q * Q * (c + 0.75 * eps1 * X) / m - d**4 * X * P * P / (4 * m * m)
+            - voltage**2 * Q**4)
+
+
+def root_sensitivity(kind: str, k: Coefficients, X, omega, voltage) -> np.ndarray:
+    """dX/d(d, c, eps1, g) of a root X of the balance (``balance``) or peak (``peak``) equation.
+
+    Implicit differentiation, -dF/dtheta / dF/dX, with the partial derivatives by complex
+    steps (exact to rounding).
+
+    Returns
+    -------
+    ndarray, shape (n, 4)
+    """
+    F = balance_function if kind == "balance" else peak_function
+    args = {"X": np.asarray(X, float), "c": k.c, "d": k.d, "eps1": k.eps1, "g": k.g}
+    rest = (k.m, k.f, np.asarray(omega, float), np.asarray(voltage, float))
+
+    xmax = float(np.nanmax(args["X"])) if np.isfinite(args["X"]).any() else 1.0
+    xmax = xmax if xmax > 0 else 1.0
+    ref = {"X": xmax, "c": abs(k.c), "d": abs(k.d) or 1e-3 * np.sqrt(k.m * k.c),
+           "eps1": abs(k.eps1) or k.c / xmax, "g": abs(k.g) or abs(k.f) / xmax}
+
+    def partial(name):
+        # complex step: F is a low-degree polynomial, the error is O(h^2) relative
+        h = 1e-8 * ref[name]
+        shifted = dict(args)
+        shifted[name] = args[name] + 1j * h
+        return np.imag(F(shifted["X"], shifted["c"], shifted["d"], shifted["eps1"], shifted["g"], *rest)) / h
+
+    dx = partial("X")
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.stack([-partial(n) / dx for n in ("d", "c", "eps1", "g")], axis=-1)
+
+
+def _pad(c, n):
+    out = np.zeros(n)
+    out[: len(c)] = c
+    return out
+
+
+def nearest_branch(branches, stable, measured):
+    """The branch amplitude nearest each measurement, preferring stable branches.
+
+    Parameters
+    ----------
+    branches : ndarray, shape (n, B)
+        NaN-padded.
+    stable : ndarray of bool, shape (n, B)
+    measured : ndarray, shape (n,)
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        NaN where there is no branch.
+    """
+    finite = np.isfinite(branches)
+    pool = np.where((stable & finite).any(axis=1, keepdims=True), stable & finite, finite)
+    distance = np.where(pool, np.abs(np.nan_to_num(branches) - measured[:, None]), np.inf)
+    pick = np.argmin(distance, axis=1)
+    value = np.take_along_axis(branches, pick[:, None], axis=1)[:, 0]
+    return np.where(pool.any(axis=1), value, np.nan)
+
+
+def choose_mode(curve: Curve, natural_frequencies_hz) -> int:
+    """0-based mode of a curve: its own ``mode``, else the nearest natural frequency."""
+    if curve.mode is not None:
+        return curve.mode - 1
+    f = float(np.median(curve.frequency_hz))
+    return int(np.argmin(np.abs(np.log(np.asarray(natural_frequencies_hz) / f))))
+
+
+@dataclass(frozen=True, eq=False)
+class CurveSetup:
+    """A curve with its mode (0-based) and |Phi_k(x)| at each of its points, shape (n,)."""
+
+    curve: Curve
+    mode: int
+    shape: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
+class ForwardModel:
+    """Predicts the amplitude of every curve from the single-mode coefficients.
+
+    Attributes
+    ----------
+    setups : tuple of CurveSetup
+    solver : callable
+        ``solver(coefficients, omega, voltage) -> (amplitude (n, B), stable (n, B))``,
+        default :func:`harmonic_balance_solver`.
+    """
+
+    setups: tuple
+    solver: Solver = harmonic_balance_solver
+
+    #: The single-mode coefficients the fundamental-harmonic balance depends on: q p^2 and
+    #: h p U give only a constant and the 2 Omega harmonic (piezobeam.hb.balance).
+    coefficients_used = ("d", "c", "eps1", "g")
+
+    @classmethod
+    def build(cls, curves: Sequence[Curve], modes: Sequence[int], modal, solver=None) -> "ForwardModel":
+        """Setups from curves, their 0-based modes and the shape functions ``modal``."""
+        setups = []
+        for curve, k in zip(curves, modes):
+            shape = np.abs(np.asarray(modal.shapes(np.asarray(curve.point, float), 0))[k])
+            setups.append(CurveSetup(curve, int(k), shape))
+        return cls(tuple(setups), solver or harmonic_balance_solver)
+
+    @property
+    def modes(self) -> tuple:
+        return tuple(sorted({s.mode for s in self.setups}))
+
+    def predict(self, coefficients: dict) -> list[np.ndarray]:
+        """Model amplitude (m) matched to each measured point, one array per curve."""
+        return [self.predict_curve(s, coefficients[s.mode]) for s in self.setups]
+
+    def predict_curve(self, setup: CurveSetup, k: Coefficients) -> np.ndarray:
+        """Model amplitude (m) at the points of one curve, shape (n,)."""
+        c = setup.curve
+        if c.kind == "backbone":
+            return setup.shape * peak_response(k, c.voltage)[0]
+        amp, stable = self.solver(k, c.omega, c.voltage)
+        return nearest_branch(setup.shape[:, None] * amp, stable, c.amplitude)
+
+    def sensitivities(self, coefficients: dict) -> tuple[list, list]:
+        """Predictions and their derivatives with respect to ``coefficients_used``.
+
+        Returns
+        -------
+        predictions : list of ndarray, shape (n,)
+        derivatives : list of ndarray, shape (n, 4)
+            d(amplitude at the point)/d(d, c, eps1, g) of the curve's mode (0 where the
+            prediction is NaN).
+        """
+        preds, ders = [], []
+        for s in self.setups:
+            a = self.predict_curve(s, coefficients[s.mode])
+            kind = "peak" if s.curve.kind == "backbone" else "balance"
+            X = (a / s.shape) ** 2
+            dX = root_sensitivity(kind, coefficients[s.mode], X, s.curve.omega, s.curve.voltage)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                dA = s.shape[:, None] * dX / (2.0 * np.sqrt(X))[:, None]
+            preds.append(a)
+            ders.append(np.where(np.isfinite(dA), dA, 0.0))
+        return preds, ders
+
+    def branches(self, setup: CurveSetup, k: Coefficients, voltage, omega):
+        """Every branch (m) and its stability at the given (U0, Omega), for drawing.
+
+        Returns
+        -------
+        amplitude : ndarray, shape (n, B)
+        stable : ndarray of bool, shape (n, B)
+        """
+        shape = float(np.median(setup.shape))
+        if setup.curve.kind == "backbone":
+            a = shape * peak_response(k, voltage)[0]
+            return a[:, None], np.isfinite(a)[:, None]
+        amp, stable = self.solver(k, np.asarray(omega, float), np.asarray(voltage, float))
+        return shape * amp, stable

@@ -1,0 +1,203 @@
+"""An identification problem: system, curves, modes computed once, and the residuals.
+
+The modes do not depend on the non-linear parameters, on alpha and beta, nor (as shapes) on
+a frequency scale, so they are computed once; the single-mode coefficients then come from
+:class:`~piezobeam.identify.coefficients.CoefficientTemplates` and each residual
+evaluation costs one harmonic-balance solve per curve.
+
+Residuals (``residuals=``):
+
+- ``relative`` (default): (model - data) / max(data, 1e-3 max(data of the curve)); every
+  point weighs the same whatever its amplitude, which suits a relative measurement error
+  (a vibrometer's, and the noise of :func:`~piezobeam.identify.synthesize`);
+- ``absolute``: (model - data) / max(all data), i.e. absolute errors, dimensionless.
+
+A point the model has no steady state for (a backbone whose resonance runs away) gets the
+residual ``PENALTY``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+from ..errors import PiezobeamError
+from ..system import PiezoBeam
+from .coefficients import CoefficientTemplates
+from .data import Curve
+from .forward import ForwardModel, choose_mode
+
+__all__ = ["Problem", "RESIDUALS", "PENALTY", "fitted_material_name", "modes_for"]
+
+RESIDUALS = ("relative", "absolute")
+PENALTY = 10.0
+_MAX_MODES = 24
+
+
+def fitted_material_name(system: PiezoBeam, name: str | None) -> str:
+    """``name`` checked, or the only piezoelectric material the patches use."""
+    known = [m.name for m in system.materials]
+    if name is not None:
+        if name not in known:
+            raise PiezobeamError(f"unknown material {name!r}; the system defines {', '.join(known) or 'none'}")
+        return name
+    used = {p.material for p in system.patches}
+    piezo = [m.name for m in system.materials if m.name in used and m.is_piezoelectric]
+    if len(piezo) == 1:
+        return piezo[0]
+    if not piezo:
+        raise PiezobeamError("the system has no piezoelectric patch material to identify")
+    raise PiezobeamError(f"several piezoelectric materials ({', '.join(piezo)}); choose one")
+
+
+def modes_for(system: PiezoBeam, curves: Sequence[Curve], modal=None):
+    """Exact modes enough to cover every curve's mode and frequency.
+
+    Returns
+    -------
+    ModalResult
+    """
+    needed = max([c.mode for c in curves if c.mode] + [1])
+    top = max(float(np.max(c.frequency_hz)) for c in curves)
+    if modal is not None:
+        if len(modal.omega) < needed:
+            raise PiezobeamError(f"the modes given hold {len(modal.omega)} mode(s); mode {needed} is needed")
+        return modal
+    from ..modal import exact_modes
+
+    count = max(needed, 3)
+    modal = exact_modes(system, count)
+    while modal.frequencies_hz[-1] < 1.5 * top and count < _MAX_MODES:
+        count = min(2 * count, _MAX_MODES)
+        modal = exact_modes(system, count)
+    return modal
+
+
+@dataclass(frozen=True, eq=False)
+class Problem:
+    """Everything fixed during a fit.
+
+    Attributes
+    ----------
+    system : PiezoBeam
+        As given (the templates are built on it; a frequency scale is applied on top).
+    material : str
+    curves : tuple of Curve
+    modal : ModalResult
+    templates : CoefficientTemplates
+    forward : ForwardModel
+    residual_kind : {'relative', 'absolute'}
+    frequency_scale : float
+        Fixed scale s0 applied to the stiffness (1 unless a natural frequency was set).
+    """
+
+    system: PiezoBeam
+    material: str
+    curves: tuple
+    modal: object
+    templates: CoefficientTemplates
+    forward: ForwardModel
+    residual_kind: str = "relative"
+    frequency_scale: float = 1.0
+
+    @classmethod
+    def build(cls, system: PiezoBeam, curves, material: str | None = None, modal=None, solver=None,
+              residuals: str = "relative") -> "Problem":
+        """Modes, mode choice per curve and coefficient templates (module docstring)."""
+        if isinstance(curves, Curve):
+            curves = (curves,)
+        curves = tuple(curves)
+        if not curves:
+            raise PiezobeamError("no measured curves to fit")
+        if residuals not in RESIDUALS:
+            raise PiezobeamError(f"unknown residuals {residuals!r}; expected one of {', '.join(RESIDUALS)}")
+        material = fitted_material_name(system, material)
+        modal = modes_for(system, curves, modal)
+        modes = [choose_mode(c, modal.frequencies_hz) for c in curves]
+        templates = CoefficientTemplates.build(system, material, modes, modal)
+        forward = ForwardModel.build(curves, modes, modal, solver)
+        return cls(system, material, curves, modal, templates, forward, residuals)
+
+    def with_frequency_scale(self, s: float) -> "Problem":
+        """The same problem with the stiffness scaled by s^2 beforehand."""
+        from dataclasses import replace
+
+        return replace(self, frequency_scale=float(s))
+
+    @property
+    def data(self) -> np.ndarray:
+        """All measured amplitudes, m, shape (N,)."""
+        return np.concatenate([c.amplitude for c in self.curves])
+
+    @property
+    def strain_reference(self) -> float:
+        """S_ref: the largest ceramic strain in the data, estimated with the linear shapes."""
+        per_p = dict(zip(self.templates.modes, self.templates.strain_per_unit_p))
+        values = [np.max(s.curve.amplitude / np.maximum(s.shape, 1e-300)) * per_p[s.mode]
+                  for s in self.forward.setups]
+        value = float(np.nanmax(values)) if np.any(np.isfinite(values)) else np.nan
+        return value if np.isfinite(value) and value > 0 else 1e-4
+
+    def natural_frequency(self, mode: int, s: float = 1.0) -> float:
+        """sqrt(c/m) of a 0-based mode among the templates', rad/s, at total scale s0 s."""
+        i = self.templates.modes.index(mode)
+        return float(self.templates.natural_frequencies(self.frequency_scale * s)[i])
+
+    def coefficients(self, mu, alpha, beta, s=1.0) -> dict:
+        """Single-mode coefficients of every used mode (see CoefficientTemplates)."""
+        return self.templates.coefficients(mu, alpha, beta, self.frequency_scale * s)
+
+    def predictions(self, space, x) -> list[np.ndarray]:
+        """Model amplitude (m) of every curve at fit vector x of ``space``."""
+        return self.forward.predict(self.coefficients(*space.model_inputs(space.values(x))))
+
+    @property
+    def denominators(self) -> np.ndarray:
+        """What each residual divides by (module docstring), shape (N,)."""
+        top = max(float(np.max(c.amplitude)) for c in self.curves) or 1.0
+        parts = []
+        for c in self.curves:
+            if self.residual_kind == "relative":
+                parts.append(np.maximum(c.amplitude, 1e-3 * (float(np.max(c.amplitude)) or 1.0)))
+            else:
+                parts.append(np.full(len(c), top))
+        return np.concatenate(parts)
+
+    def residuals_of(self, predictions) -> np.ndarray:
+        """Residual vector (module docstring), shape (N,)."""
+        r = (np.concatenate(predictions) - self.data) / self.denominators
+        return np.where(np.isfinite(r), r, PENALTY)
+
+    def residual_function(self, space):
+        """x -> residual vector for ``space``."""
+        return lambda x: self.residuals_of(self.predictions(space, x))
+
+    def coefficient_jacobian(self, space, x, step: float = 1e-6) -> dict:
+        """d(d, c, eps1, g)/dx of every mode, shape (4, p) each (central differences).
+
+        The coefficients are affine in mu and alpha, beta and quadratic in s, mu bilinear in
+        the material parameters: central differences are exact up to rounding.
+        """
+        x = np.asarray(x, float)
+        names = ("d", "c", "eps1", "g")
+        out = {k: np.zeros((4, x.size)) for k in self.templates.modes}
+        for i in range(x.size):
+            h = step * max(1.0, abs(x[i]))
+            up, down = x.copy(), x.copy()
+            up[i] += h
+            down[i] -= h
+            cu = self.coefficients(*space.model_inputs(space.values(up)))
+            cd = self.coefficients(*space.model_inputs(space.values(down)))
+            for k in out:
+                out[k][:, i] = [(getattr(cu[k], n) - getattr(cd[k], n)) / (2 * h) for n in names]
+        return out
+
+    def jacobian(self, space, x) -> np.ndarray:
+        """d(residuals)/dx by implicit differentiation of the balance, shape (N, p)."""
+        co = self.coefficients(*space.model_inputs(space.values(x)))
+        preds, ders = self.forward.sensitivities(co)
+        dtheta = self.coefficient_jacobian(space, x)
+        rows = [d @ dtheta[s.mode] for s, d in zip(self.forward.setups, ders)]
+        return np.concatenate(rows) / self.denominators[:, None]

@@ -1,0 +1,222 @@
+"""Standard errors and identifiability from the Jacobian of the residuals.
+
+With r(x) the residual vector (n points) and J = dr/dx at the solution, in the
+dimensionless coordinates x = v / scale of :mod:`piezobeam.identify.parameters`:
+
+- covariance of x: sigma^2 (J^T J)^-1 with sigma^2 = r^T r / (n - p) (dof-corrected); for a
+  robust loss, J and r are weighted by the loss' IRLS weights at the solution;
+- singular values s_1 >= ... of the column-scaled J D, D = diag(1 / |J_i|) (columns of unit
+  length, so the values measure collinearity and do not depend on the parameter scales);
+  a column with |J_i| <= 1e-9 (a change of the parameter by its whole scale does not move
+  the residuals) is a null direction by itself; numerical rank = #{s_i > rtol s_1};
+- determined combinations: the right singular vectors v_i with s_i above the tolerance,
+  i.e. the functionals v_i . D^-1 x, with standard error sigma / s_i; the others span the
+  null space, the directions D v_i of x that do not change the fit;
+- a parameter is determined individually when its unit vector has (almost) no component in
+  the null space, both of the data Jacobian at the solution and of the *structural*
+  Jacobian of the single-mode coefficients at a generic point.  The second test catches
+  parameters that are only determined because a partner sits at zero (gamma2 contains
+  E1 d1: with E1 = 0, d31^(1) has no effect and d31^(2) looks determined though it is only
+  fixed together with E1 d1).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["central_jacobian", "balanced_jacobian", "covariance", "Subspaces", "subspaces", "irls_weights",
+           "independent_set"]
+
+NULL_COMPONENT = 1e-3  # largest null-space component of a parameter counted as determined
+NO_EFFECT = 1e-9  # column norm below which a parameter does not move the residuals
+
+
+def central_jacobian(fun, x, lower, upper, step=1e-5):
+    """dfun/dx by central differences (one-sided at a bound).
+
+    Parameters
+    ----------
+    fun : callable
+        x (p,) -> ndarray (n,).
+    x, lower, upper : ndarray, shape (p,)
+    step : float or ndarray, shape (p,)
+        Relative step: h_i = step_i max(1, |x_i|).
+
+    Returns
+    -------
+    ndarray, shape (n, p)
+    """
+    x = np.asarray(x, float)
+    steps = np.broadcast_to(np.asarray(step, float), x.shape)
+    f0 = np.asarray(fun(x), float)
+    J = np.empty((f0.size, x.size))
+    for i in range(x.size):
+        h = steps[i] * max(1.0, abs(x[i]))
+        up, down = x.copy(), x.copy()
+        up[i] = min(x[i] + h, upper[i])
+        down[i] = max(x[i] - h, lower[i])
+        if up[i] == down[i]:
+            J[:, i] = 0.0
+            continue
+        J[:, i] = (np.asarray(fun(up)) - np.asarray(fun(down))) / (up[i] - down[i])
+    return J
+
+
+def balanced_jacobian(fun, x, lower, upper, step: float = 1e-5):
+    """Central differences whose step is shrunk for columns of large norm.
+
+    A parameter whose unit change moves the residuals by much more than sqrt(n) would be
+    differenced far outside the linear range; those columns are recomputed with the step
+    divided by |J_i| / sqrt(n).
+    """
+    J = central_jacobian(fun, x, lower, upper, step)
+    target = np.sqrt(J.shape[0])
+    norms = np.linalg.norm(J, axis=0)
+    big = norms > 10 * target
+    if big.any():
+        steps = np.where(big, step * target / np.where(big, norms, 1.0), step)
+        J2 = central_jacobian(fun, x, lower, upper, steps)
+        J[:, big] = J2[:, big]
+    return J
+
+
+def irls_weights(residuals, loss: str, f_scale: float) -> np.ndarray:
+    """rho'(z) of scipy's robust losses at z = (r / f_scale)^2, shape (n,)."""
+    z = (np.asarray(residuals) / f_scale) ** 2
+    if loss == "linear":
+        return np.ones_like(z)
+    if loss == "soft_l1":
+        return 1.0 / np.sqrt(1.0 + z)
+    if loss == "huber":
+        return np.where(z <= 1.0, 1.0, 1.0 / np.sqrt(np.maximum(z, 1.0)))
+    if loss == "cauchy":
+        return 1.0 / (1.0 + z)
+    if loss == "arctan":
+        return 1.0 / (1.0 + z * z)
+    raise ValueError(f"unknown loss {loss!r}")
+
+
+def covariance(J, residuals, weights=None):
+    """sigma^2 (J^T J)^-1 and sigma^2 (module docstring).
+
+    Parameters
+    ----------
+    J : ndarray, shape (n, p)
+    residuals : ndarray, shape (n,)
+    weights : ndarray, shape (n,), optional
+
+    Returns
+    -------
+    cov : ndarray, shape (p, p)
+        inf on the diagonal of directions J does not determine.
+    sigma2 : float
+    """
+    w = np.ones(len(residuals)) if weights is None else np.asarray(weights)
+    Jw, rw = J * np.sqrt(w)[:, None], residuals * np.sqrt(w)
+    n, p = Jw.shape
+    sigma2 = float(rw @ rw) / max(n - p, 1)
+    U, s, Vt = np.linalg.svd(Jw, full_matrices=False)
+    if s.size == 0 or s[0] == 0:
+        return np.full((p, p), np.inf), sigma2
+    good = s > 1e-12 * s[0]
+    cov = (Vt[good].T / s[good] ** 2) @ Vt[good] * sigma2
+    if not good.all():
+        cov[np.diag_indices(p)] = np.inf
+    return cov, sigma2
+
+
+@dataclass(frozen=True, eq=False)
+class Subspaces:
+    """Singular-value analysis of a Jacobian with columns scaled to unit length.
+
+    Attributes
+    ----------
+    singular_values : ndarray, shape (p,)
+        Of J D, D = diag(1 / |J_i|) (zero for columns without effect).
+    vectors : ndarray, shape (p, p)
+        Right singular vectors of J D as rows, in the order of ``singular_values``.
+    column_norms : ndarray, shape (p,)
+        |J_i|, the change of the residuals per unit of x_i.
+    rank : int
+    rtol : float
+        Singular values above rtol * s_1 count.
+    null_component : ndarray, shape (p,)
+        Norm of each parameter's unit vector projected on the null space.
+    """
+
+    singular_values: np.ndarray
+    vectors: np.ndarray
+    column_norms: np.ndarray
+    rank: int
+    rtol: float
+    null_component: np.ndarray
+
+    @property
+    def determined(self) -> np.ndarray:
+        """Mask, shape (p,): parameters without a null-space component."""
+        return self.null_component < NULL_COMPONENT
+
+    @property
+    def null_space(self) -> np.ndarray:
+        """Null-space basis as rows (in the column-scaled coordinates), shape (p - rank, p)."""
+        return self.vectors[self.rank:]
+
+    @property
+    def column_scale(self) -> np.ndarray:
+        """D: 1 / |J_i| (0 for columns without effect), shape (p,)."""
+        with np.errstate(divide="ignore"):
+            return np.where(self.column_norms > 0, 1.0 / np.where(self.column_norms > 0, self.column_norms, 1.0), 0.0)
+
+
+def subspaces(J, rtol: float, atol: float = NO_EFFECT) -> Subspaces:
+    """SVD, numerical rank and null-space components of J (n, p), columns scaled to unit length.
+
+    Columns with |J_i| <= atol (the residuals do not move when x_i changes by one unit of
+    its scale) are null directions by themselves.
+    """
+    J = np.asarray(J, float)
+    p = J.shape[1]
+    norms = np.linalg.norm(J, axis=0) if J.size else np.zeros(p)
+    effective = norms > atol
+    s = np.zeros(p)
+    V = np.eye(p)
+    rank = 0
+    if effective.any():
+        Je = J[:, effective] / norms[effective]
+        _, se, Vt = np.linalg.svd(Je, full_matrices=True)
+        k = int(effective.sum())
+        se = np.concatenate([se, np.zeros(k - se.size)])[:k]
+        rank = int(np.sum(se > rtol * se[0])) if se[0] > 0 else 0
+        idx = np.flatnonzero(effective)
+        rows = np.zeros((k, p))
+        rows[:, idx] = Vt
+        s[:k] = se
+        V = np.vstack([rows, np.eye(p)[~effective]])
+    null = V[rank:]
+    component = np.sqrt(np.sum(null**2, axis=0)) if null.size else np.zeros(p)
+    return Subspaces(s, V, np.where(effective, norms, 0.0), rank, rtol, component)
+
+
+def independent_set(J, names, priority, rtol: float, required=(), atol: float = NO_EFFECT) -> list[str]:
+    """A largest set of columns of J of full numerical rank, chosen greedily.
+
+    Columns are scaled to unit length (those without effect are never chosen).
+    ``required`` names are taken first, then the others in ``priority`` order; a column is
+    added when it raises the rank of the chosen set.
+    """
+    J = np.asarray(J, float)
+    norms = np.linalg.norm(J, axis=0)
+    order = list(required) + [n for n in priority if n in names and n not in required]
+    order += [n for n in names if n not in order]
+    chosen: list[str] = []
+    for n in order:
+        if norms[names.index(n)] <= atol:
+            continue
+        trial = chosen + [n]
+        idx = [names.index(t) for t in trial]
+        sv = np.linalg.svd(J[:, idx] / norms[idx], compute_uv=False)
+        if sv.size == len(trial) and sv[-1] > rtol * sv[0]:
+            chosen = trial
+    return chosen

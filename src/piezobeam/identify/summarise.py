@@ -1,0 +1,221 @@
+"""From the final least-squares solution to a FitResult: statistics and identifiability."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .explain import describe, suggestions
+from .parameters import FREQUENCY_SCALE
+from .result import Combination, FitResult
+from .statistics import irls_weights, subspaces
+
+__all__ = ["summarise"]
+
+
+def summarise(run, sub, best, x_full, rtol, cal_mode, calibrated, start_costs, others=(),
+              other_costs=()) -> FitResult:
+    """Statistics of a finished fit (module :mod:`piezobeam.identify.statistics`).
+
+    Parameters
+    ----------
+    run : piezobeam.identify.fit._Run
+    sub : ParameterSpace
+        The free parameters of the final solve.
+    best : scipy.optimize.OptimizeResult
+    x_full : ndarray, shape (p,)
+        The solution in the space of every requested parameter.
+    others, other_costs : sequence
+        Solutions (full-space x) and costs of the other starting points.
+    """
+    from .fit import calibration, estimates, structural_rows
+
+    problem, space = run.problem, run.space
+    fun = run.residual_function(space)
+    J = run.jacobian_function(space)(x_full)
+    r = fun(x_full)
+    w = irls_weights(r, run.loss, run.f_scale)
+    Jw, rw = J * np.sqrt(w)[:, None], r * np.sqrt(w)
+    data = subspaces(Jw, rtol)
+    rows, labels = structural_rows(problem, space, x_full)
+    structural = subspaces(rows, 1e-8)
+    identifiable = data.determined & structural.determined
+    sigma2 = float(rw @ rw) / max(r.size - data.rank, 1)
+    cov = _pseudo_covariance(data, sigma2)
+    stderr_x = np.sqrt(np.maximum(np.diag(cov), 0.0))
+    values = space.values(x_full)
+    fitted = np.array([n in sub.names or not np.isclose(v, v0, rtol=1e-12, atol=0)
+                       for n, v, v0 in zip(space.names, x_full * space.scale, space.start)])
+    params = estimates(space, values, space.fitted_material(values), stderr_x, identifiable, fitted)
+    combos = _combinations(data, space, *structural_rows(problem, space, x_full, generic=False), sigma2)
+    derived = _derived(problem, space, x_full, data, cov)
+    fitted_system = space.system_at(values)
+    s_err = params[FREQUENCY_SCALE].stderr if FREQUENCY_SCALE in params else None
+    cal = calibration(problem, cal_mode, values[FREQUENCY_SCALE], s_err, calibrated)
+    predictions = tuple(problem.predictions(space, x_full))
+    names_bad = [n for n, ok in zip(space.names, identifiable) if not ok]
+    alternatives = _alternatives(space, x_full, float(best.cost), others, other_costs, sigma2)
+    result = FitResult(
+        parameters=params,
+        correlation=_correlation(cov, identifiable),
+        singular_values=data.singular_values, rank=data.rank, rank_tolerance=rtol,
+        scales=dict(zip(space.names, space.scale)),
+        identifiable=tuple(n for n, ok in zip(space.names, identifiable) if ok),
+        combinations=combos, derived=derived,
+        cost=float(best.cost), nfev=int(run.nfev), success=bool(best.success),
+        message=str(best.message), residuals=r, residual_kind=problem.residual_kind,
+        loss=run.loss, convention=problem.system.convention, material=problem.material,
+        system=fitted_system, curves=problem.curves, predictions=predictions,
+        calibration=cal,
+        warnings=tuple(_warnings(params, names_bad, predictions, best, cov, identifiable, space)
+                       + list(_alternative_warnings(alternatives, problem))),
+        alternatives=tuple(alternatives),
+        suggestions=tuple(suggestions(names_bad, problem.templates.modes,
+                                      {c.kind for c in problem.curves})),
+        start_costs=start_costs,
+        context={"modal": problem.modal, "solver": problem.forward.solver},
+    )
+    return result
+
+
+def _pseudo_covariance(data, sigma2) -> np.ndarray:
+    """sigma^2 D V_r^T S_r^-2 V_r D in x coordinates (the determined part), shape (p, p)."""
+    r = data.rank
+    p = data.vectors.shape[1]
+    if r == 0:
+        return np.zeros((p, p))
+    V, s, D = data.vectors[:r], data.singular_values[:r], data.column_scale
+    return D[:, None] * ((V.T / s**2) @ V * sigma2) * D[None, :]
+
+
+def _correlation(cov, identifiable) -> np.ndarray:
+    p = cov.shape[0]
+    out = np.full((p, p), np.nan)
+    d = np.sqrt(np.maximum(np.diag(cov), 1e-300))
+    idx = np.flatnonzero(identifiable)
+    out[np.ix_(idx, idx)] = cov[np.ix_(idx, idx)] / np.outer(d[idx], d[idx])
+    return out
+
+
+def _combinations(data, space, rows, labels, sigma2) -> tuple:
+    """Right singular vectors in the column-scaled coordinates x_j |J_j| (module statistics).
+
+    The weights are per the change of each parameter that moves the residual vector by one
+    (scale_j / |J_j|); determined ones have standard error sigma / s_i in those units.
+    """
+    out = []
+    norms = data.column_norms
+    unit = np.where(norms > 0, space.scale / np.where(norms > 0, norms, 1.0), np.inf)
+    inverse = np.where(norms > 0, data.column_scale, 1.0)
+    for i, v in enumerate(data.vectors):
+        determined = i < data.rank
+        s = float(data.singular_values[i])
+        direction = inverse * v
+        direction /= np.linalg.norm(direction)
+        text, _ = describe(v, space.names, unit)
+        _, acts = describe(direction, space.names, space.scale, rows, labels)
+        err = float(np.sqrt(sigma2) / s) if determined and s > 0 else None
+        out.append(Combination(dict(zip(space.names, map(float, v))), s, determined, err, text, acts))
+    return tuple(out)
+
+
+def _derived(problem, space, x, data, cov) -> dict:
+    """gamma2 and the damping ratio of each mode, with standard errors where determined.
+
+    Each is a function q(x); its standard error is sqrt(grad^T cov grad) when grad has no
+    component in the null space, else None.
+    """
+    funcs = {}
+    if any(n in space.names for n in ("youngs_modulus_1", "youngs_modulus_2", "d31_1", "d31_2")):
+        funcs["gamma2"] = ("Pa m/V", lambda v: space.fitted_material(v).gamma2)
+    if any(n in space.names for n in ("alpha", "beta", FREQUENCY_SCALE)):
+        for k in problem.templates.modes:
+            funcs[f"damping_ratio_{k + 1}"] = ("", lambda v, k=k: _zeta(problem, space, v, k))
+    out = {}
+    inverse = np.where(data.column_norms > 0, data.column_scale, 1.0)
+    for name, (unit, q) in funcs.items():
+        value = float(q(space.values(x)))
+        grad = _gradient(lambda xx: q(space.values(xx)), x, value)
+        scaled = grad * inverse
+        size = np.linalg.norm(scaled)
+        null = data.null_space
+        ok = size == 0 or (np.linalg.norm(null @ scaled) / size < 1e-3 if null.size else True)
+        err = float(np.sqrt(max(grad @ cov @ grad, 0.0))) if ok else None
+        out[name] = (value, err, unit)
+    return out
+
+
+def _zeta(problem, space, values, k) -> float:
+    co = problem.coefficients(*space.model_inputs(values))[k]
+    return co.d / (2.0 * np.sqrt(co.m * co.c))
+
+
+def _gradient(f, x, f0, h=1e-6) -> np.ndarray:
+    g = np.zeros(x.size)
+    for i in range(x.size):
+        step = h * max(1.0, abs(x[i]))
+        up, down = x.copy(), x.copy()
+        up[i] += step
+        down[i] -= step
+        g[i] = (f(up) - f(down)) / (2 * step)
+    return g
+
+
+def _alternatives(space, x, cost, others, costs, sigma2) -> list[dict]:
+    """Other starts' solutions that fit as well (2 delta cost < sigma^2) but lie elsewhere."""
+    found: list[np.ndarray] = []
+    out = []
+    for xo, c in zip(others, costs):
+        if not np.isfinite(c) or 2 * (c - cost) > sigma2 + 1e-10 * cost + 1e-30:
+            continue
+        if np.linalg.norm(xo - x) <= 1e-3 * max(1.0, np.linalg.norm(x)):
+            continue
+        if any(np.linalg.norm(xo - f) <= 1e-3 * max(1.0, np.linalg.norm(f)) for f in found):
+            continue
+        found.append(xo)
+        values = space.values(xo)
+        mat = space.fitted_material(values)
+        out.append({n: float(getattr(mat, n)) if hasattr(mat, n) else float(values[n])
+                    for n in space.names})
+    return out
+
+
+def _alternative_warnings(alternatives, problem) -> tuple:
+    if not alternatives:
+        return ()
+    text = "; ".join(", ".join(f"{n} = {v:.4g}" for n, v in a.items()) for a in alternatives)
+    hint = ""
+    if all(c.kind == "amplitude" for c in problem.curves):
+        hint = (" (at the linear natural frequency eps1 enters the balance squared, so its sign, "
+                "and with it the sign of E_c^(2), is seen only through the detuning; add a curve "
+                "off resonance, a sweep or a backbone)")
+    return (f"{len(alternatives)} other solution(s) fit the data equally well (within the noise): "
+            f"{text}{hint}",)
+
+
+def _warnings(params, bad, predictions, best, cov, identifiable, space) -> list[str]:
+    out = []
+    for n in bad:
+        e = params[n]
+        if e.fitted:
+            out.append(f"{n} is not determined individually by these data; its value "
+                       f"{e.value:.4g} {e.unit} only represents a combination the data fix "
+                       "(see combinations), so no standard error is given")
+        else:
+            out.append(f"{n} is not identifiable from these data: held at its start value "
+                       f"{e.start:.4g} {e.unit}, no standard error")
+    missing = sum(int(np.sum(~np.isfinite(p))) for p in predictions)
+    if missing:
+        out.append(f"the model has no steady state for {missing} measured point(s) "
+                   "(penalised residuals)")
+    if not best.success:
+        out.append(f"least squares did not converge: {best.message}")
+    idx = np.flatnonzero(identifiable)
+    if idx.size > 1:
+        d = np.sqrt(np.maximum(np.diag(cov)[idx], 1e-300))
+        c = cov[np.ix_(idx, idx)] / np.outer(d, d)
+        iu = np.triu_indices(idx.size, 1)
+        for a, b, rho in zip(idx[iu[0]], idx[iu[1]], c[iu]):
+            if abs(rho) > 0.99:
+                out.append(f"{space.names[a]} and {space.names[b]} are strongly correlated "
+                           f"(correlation {rho:+.4f}): the data fix mainly a combination")
+    return out

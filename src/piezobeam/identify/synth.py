@@ -1,0 +1,109 @@
+"""Synthetic measurements from a system: what an experiment would record, with noise.
+
+The experiment is mimicked as the paper describes it (section 5): the voltage (or, for a
+sweep, the frequency) is increased step by step and the response followed, so at each
+point the stable steady state nearest the previous one is recorded.  A backbone records the
+peak of the frequency response at each voltage and the frequency of the peak.  Noise is
+relative: A (1 + noise N(0, 1)), clipped at zero.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import PiezobeamError
+from ..system import PiezoBeam
+from .data import KINDS, Curve
+from .forward import peak_response
+from .problem import Problem
+from .validate import model_coefficients
+
+__all__ = ["synthesize"]
+
+
+def synthesize(system: PiezoBeam, voltages, frequency_hz=None, point=None, noise: float = 0.01,
+               seed=None, kind: str = "amplitude", mode: int | None = None, *, material=None,
+               modal=None, solver=None, label: str = "") -> Curve:
+    """Synthetic measured curve of ``system``.
+
+    Parameters
+    ----------
+    system : PiezoBeam
+    voltages : array_like, shape (n,) or float
+        U0, V (a float for a sweep).
+    frequency_hz : array_like or float, optional
+        Excitation frequency (an array for a sweep).  Default: the natural frequency of
+        ``mode``.  For a backbone it only chooses the mode.
+    point : float, optional
+        Measurement point x, m; default ``system.default_point``.
+    noise : float
+        Relative standard deviation of the amplitude noise.
+    seed : int, optional
+    kind : {'amplitude', 'backbone', 'sweep'}
+    mode : int, optional
+        1-based mode; default the mode nearest ``frequency_hz``, else 1.
+
+    Returns
+    -------
+    Curve
+        With ``mode`` recorded.
+
+    Examples
+    --------
+    >>> curve = synthesize(default_system(), np.linspace(5, 100, 20), 15.58)  # doctest: +SKIP
+    """
+    if kind not in KINDS:
+        raise PiezobeamError(f"unknown kind {kind!r}; expected one of {', '.join(KINDS)}")
+    if noise < 0:
+        raise PiezobeamError(f"noise must not be negative, got {noise}")
+    x = system.default_point if point is None else float(point)
+    U, f = _grid(kind, voltages, frequency_hz)
+    probe_f = f if frequency_hz is not None else np.ones_like(U)
+    probe = Curve(kind if kind != "backbone" else "amplitude", U, probe_f, np.zeros(U.size),
+                  np.full(U.size, x), mode=mode if mode is not None else (None if frequency_hz is not None else 1))
+    problem = Problem.build(system, (probe,), material, modal, solver)
+    setup = problem.forward.setups[0]
+    co = model_coefficients(problem, system)[setup.mode]
+    if frequency_hz is None:
+        f = np.full(U.size, co.natural_frequency / (2 * np.pi))
+    if kind == "backbone":
+        A, omega = peak_response(co, U)
+        f = np.where(np.isfinite(omega), omega / (2 * np.pi), f)
+    else:
+        amp, stable = problem.forward.solver(co, 2 * np.pi * f, U)
+        A = _follow(amp, stable, U if kind == "amplitude" else f)
+    A = A * setup.shape
+    rng = np.random.default_rng(seed)
+    measured = np.maximum(A * (1.0 + noise * rng.standard_normal(A.size)), 0.0)
+    return Curve(kind, U, f, measured, np.full(U.size, x), mode=setup.mode + 1, label=label)
+
+
+def _grid(kind, voltages, frequency_hz):
+    U = np.atleast_1d(np.asarray(voltages, float))
+    f = None if frequency_hz is None else np.atleast_1d(np.asarray(frequency_hz, float))
+    if kind == "sweep":
+        if f is None or U.size != 1:
+            raise PiezobeamError("a sweep needs one voltage and an array of frequencies")
+        return np.full(f.size, U[0]), f
+    if f is not None and f.size not in (1, U.size):
+        raise PiezobeamError("frequency_hz must be one value or one per voltage")
+    if np.any(U < 0) or (f is not None and np.any(f <= 0)):
+        raise PiezobeamError("voltages must not be negative and frequencies must be positive")
+    return U, (np.broadcast_to(f, U.shape).copy() if f is not None else np.ones_like(U))
+
+
+def _follow(amp, stable, abscissa):
+    """Continuation: in increasing ``abscissa``, the stable branch nearest the previous one."""
+    order = np.argsort(abscissa, kind="stable")
+    out = np.full(abscissa.size, np.nan)
+    previous = 0.0
+    for i in order:
+        ok = np.isfinite(amp[i]) & stable[i]
+        if not ok.any():
+            ok = np.isfinite(amp[i])
+        if not ok.any():
+            continue
+        candidates = np.where(ok, amp[i], np.nan)
+        previous = candidates[np.nanargmin(np.abs(candidates - previous))]
+        out[i] = previous
+    return out

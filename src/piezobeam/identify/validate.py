@@ -1,0 +1,75 @@
+"""Predictions of a system for measured curves: validation (the paper's Fig. 4 check)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..system import PiezoBeam
+from .coefficients import nonlinear_scalars
+from .data import Curve
+from .problem import Problem
+from .result import Validation
+
+__all__ = ["validate", "predict", "model_coefficients"]
+
+
+def _covers(modal, curve: Curve) -> bool:
+    if modal is None:
+        return False
+    if curve.mode is not None:
+        return len(modal.omega) >= curve.mode
+    return modal.frequencies_hz[-1] >= 1.2 * float(np.max(curve.frequency_hz))
+
+
+def model_coefficients(problem: Problem, system: PiezoBeam) -> dict:
+    """Single-mode coefficients of ``system`` for every mode of ``problem``."""
+    mu = nonlinear_scalars(system.material(problem.material))
+    return problem.coefficients(mu, system.damping.alpha, system.damping.beta)
+
+
+def predict(system: PiezoBeam, curve: Curve, *, material=None, modal=None, solver=None) -> np.ndarray:
+    """Model amplitude (m) of ``system`` at the points of ``curve`` (nearest stable branch).
+
+    Parameters
+    ----------
+    system : PiezoBeam
+    curve : Curve
+    material : str, optional
+        Default the only piezoelectric material.
+    modal : ModalResult, optional
+        Modes of ``system`` (recomputed if they do not cover the curve).
+
+    Returns
+    -------
+    ndarray, shape (n,)
+    """
+    return validate(system, curve, material=material, modal=modal, solver=solver).prediction
+
+
+def validate(system: PiezoBeam, curve: Curve, *, material=None, modal=None, solver=None,
+             points: int = 200) -> Validation:
+    """Predict ``curve`` with ``system`` and keep the model on a fine grid for plotting.
+
+    Returns
+    -------
+    Validation
+    """
+    problem = Problem.build(system, (curve,), material, modal if _covers(modal, curve) else None,
+                            solver)
+    co = model_coefficients(problem, system)
+    setup = problem.forward.setups[0]
+    prediction = problem.forward.predict(co)[0]
+    grid, voltage, omega = _grid(curve, points)
+    amp, stable = problem.forward.branches(setup, co[setup.mode], voltage, omega)
+    return Validation(curve, prediction, setup.mode + 1, grid, amp, stable)
+
+
+def _grid(curve: Curve, points: int):
+    """(abscissa, voltage, omega) of a fine grid over the curve's range."""
+    if curve.kind == "sweep":
+        lo, hi = float(np.min(curve.frequency_hz)), float(np.max(curve.frequency_hz))
+        pad = 0.05 * (hi - lo)
+        f = np.linspace(max(lo - pad, 1e-6), hi + pad, points)
+        return f, np.full(points, float(np.median(curve.voltage))), 2 * np.pi * f
+    u = np.linspace(0.0, 1.05 * float(np.max(curve.voltage)), points)
+    return u, u, np.full(points, 2 * np.pi * float(np.median(curve.frequency_hz)))

@@ -1,0 +1,189 @@
+"""Input checks and the numerical choices shared by :func:`simulate` and :func:`sweep`.
+
+Step size
+    Classical RK4 with a fixed number N of steps per excitation period T = 2 pi / Omega,
+    common to a batch.  N is the larger of
+
+    * the accuracy bound.  Measured on linear oscillators (and checked in the tests), RK4's
+      relative error in a mode's steady response at frequency nu is about
+      (omega_j h)^2 (nu h)^2 S_j(nu) / 120, with S_j = omega_j^2 / |omega_j^2 - nu^2 +
+      2 i sigma_j nu| the amplification (Q_j = omega_j / (2 sigma_j) at resonance, 1 when
+      quasi-static).  N is the smallest multiple of 8 (at least ``MIN_STEPS``) keeping
+      this below ``ACCURACY`` (1e-6) for every linear mode j and every run at nu = Omega,
+      and at the superharmonics nu = 2 Omega, 3 Omega that fall within +/- 30 % of
+      omega_j (``RESONANCE_BAND``, where a softening or hardening branch may resonate);
+      within that band S_j is taken as Q_j (at most ``MAX_Q``).
+      The paper's one-mode model at its resonance (Q = 540) gets 296 steps.  Tests check
+      the fourth order and this bound by step halving;
+    * the stability bound: |lambda|_max h <= ``STABILITY_LIMIT`` for the fastest linear
+      eigenvalue lambda of the first-order system, the stiffness taken at the extremes of
+      the parametric term, K -/+ U0 G1.  RK4's stability interval on the imaginary axis
+      is 2.83; the margin leaves room for stiffening by the non-linear terms.
+
+Divergence cap
+    A run is stopped as divergent when a modal coordinate exceeds ``CAP_FACTOR`` times
+    the larger of the linear resonant envelope (the sum of each linear mode's resonant
+    peak at the largest voltage of the batch) and the initial state; the cap is infinite
+    for an undamped, forced model (then only inf / NaN count as divergence).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..errors import PiezobeamError
+from ..rom import ReducedModel
+from ._coefficients import Coefficients
+
+__all__ = ["ACCURACY", "MIN_STEPS", "MAX_Q", "RESONANCE_BAND", "STABILITY_LIMIT", "CAP_FACTOR", "output_shape", "excitation",
+           "steps_per_period", "default_periods", "divergence_cap", "initial_states"]
+
+ACCURACY = 1e-6
+MIN_STEPS = 64
+MAX_Q = 1e4
+RESONANCE_BAND = 0.3
+HARMONICS_RESOLVED = 3
+STABILITY_LIMIT = 1.0
+CAP_FACTOR = 1e3
+MAX_STEPS = 1 << 20
+MAX_AUTO_PERIODS = 200_000
+
+
+def output_shape(model: ReducedModel, point) -> tuple[np.ndarray, float | None]:
+    """phi, shape (n,), with w = phi @ p; and x (m) if ``point`` was a position.
+
+    A scalar ``point`` is a position x on the beam, phi = shape_values([x])[:, 0]; a 1-D
+    array of length n is taken as phi itself.
+    """
+    n = model.n
+    arr = np.asarray(point, dtype=float)
+    if arr.ndim == 0:
+        x = float(arr)
+        if not math.isfinite(x):
+            raise PiezobeamError(f"the output point must be a finite position, got {point!r}")
+        try:
+            phi = np.asarray(model.shape_values(np.array([x])), dtype=float)[:, 0]
+        except (ValueError, IndexError) as err:
+            raise PiezobeamError(f"cannot evaluate the shape functions at x = {x:g} m ({err})") from None
+    else:
+        x = None
+        phi = arr.ravel()
+    if phi.shape != (n,) or not np.all(np.isfinite(phi)):
+        raise PiezobeamError(f"the output shape values must be {n} finite numbers, got {phi!r}")
+    return np.ascontiguousarray(phi), x
+
+
+def excitation(frequency_hz, voltage) -> tuple[np.ndarray, np.ndarray]:
+    """Broadcast and check frequencies (Hz, > 0) and voltage amplitudes (V, >= 0)."""
+    f = np.asarray(frequency_hz, dtype=float)
+    u = np.asarray(voltage, dtype=float)
+    if not np.all(np.isfinite(f)) or np.any(f <= 0):
+        raise PiezobeamError(f"excitation frequencies must be finite and positive, got {_show(f)}")
+    if not np.all(np.isfinite(u)) or np.any(u < 0):
+        raise PiezobeamError(f"voltage amplitudes must be finite and non-negative, got {_show(u)}")
+    try:
+        f, u = np.broadcast_arrays(f, u)
+    except ValueError:
+        raise PiezobeamError(
+            f"frequency_hz (shape {f.shape}) and voltage (shape {u.shape}) do not broadcast") from None
+    if f.size == 0:
+        raise PiezobeamError("no runs: frequency_hz and voltage are empty")
+    return f, u
+
+
+def _show(a: np.ndarray) -> str:
+    bad = a[~np.isfinite(a) | (a < 0)] if a.size else a
+    return np.array2string(bad.ravel()[:5] if bad.size else a.ravel()[:5], precision=4)
+
+
+def steps_per_period(coef: Coefficients, omega, voltage_max: float,
+                     requested: int | None = None) -> int:
+    """Steps per excitation period for a batch at circular frequencies ``omega`` (rad/s).
+
+    See the module docstring for the accuracy and stability bounds.
+
+    Raises
+    ------
+    PiezobeamError
+        If ``requested`` is below the stability bound or not an integer >= 8.
+    """
+    omega = np.unique(np.asarray(omega, dtype=float))
+    rate = coef.max_rate(voltage_max)
+    stable = math.ceil(2.0 * math.pi * rate / (omega.min() * STABILITY_LIMIT))
+    if requested is None:
+        steps = 8 * math.ceil(max(MIN_STEPS, _accurate_steps(coef, omega), stable) / 8)
+        if steps > MAX_STEPS:
+            raise PiezobeamError(
+                f"the fastest mode ({rate / (2 * math.pi):.4g} Hz) needs {steps} steps per excitation "
+                f"period at {omega.min() / (2 * math.pi):.4g} Hz; use fewer modes or a higher frequency")
+        return steps
+    if int(requested) != requested or requested < 8:
+        raise PiezobeamError(f"steps_per_period must be an integer >= 8, got {requested!r}")
+    if requested * 2.5 < stable * STABILITY_LIMIT:
+        raise PiezobeamError(
+            f"steps_per_period={requested} is unstable for the fastest mode "
+            f"({rate / (2 * math.pi):.4g} Hz, |lambda| h > 2.5); use at least {stable}")
+    return int(requested)
+
+
+def _accurate_steps(coef: Coefficients, omega: np.ndarray) -> float:
+    """N with (omega_j h)^2 (nu h)^2 S_j(nu) / 120 <= ACCURACY for all modes, runs, nu = k Omega."""
+    lam = coef.eigenvalues()
+    lam = lam[lam.imag >= 0]
+    w = np.abs(lam)[None, None, :]
+    sigma = np.maximum(-lam.real, 0.0)[None, None, :]
+    nu = omega[:, None, None] * np.arange(1, HARMONICS_RESOLVED + 1)[None, :, None]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        quality = np.minimum(w / (2.0 * sigma), MAX_Q)
+        gain = np.minimum(w**2 / np.abs(w**2 - nu**2 + 2j * sigma * nu), MAX_Q)
+    resonant = np.abs(nu - w) <= RESONANCE_BAND * w
+    gain = np.where(resonant, np.maximum(gain, quality), gain)
+    gain[:, 1:] = np.where(resonant[:, 1:], gain[:, 1:], 0.0)  # harmonics count where they resonate
+    need = (w / omega[:, None, None]) ** 2 * (nu / omega[:, None, None]) ** 2 * gain / (120.0 * ACCURACY)
+    return 2.0 * math.pi * float(np.nanmax(need)) ** 0.25
+
+
+def default_periods(coef: Coefficients, frequency_hz_max: float, tol: float, window: int) -> int:
+    """Period limit from the slowest linear decay: 2 (ln(1/tol) + 5) time constants."""
+    sigma = coef.slowest_decay()
+    if sigma <= 0:
+        return 10_000
+    tau_periods = frequency_hz_max / sigma
+    periods = math.ceil(2.0 * (math.log(1.0 / tol) + 5.0) * tau_periods)
+    return int(min(max(periods, 20 * (window + 1)), MAX_AUTO_PERIODS))
+
+
+def divergence_cap(coef: Coefficients, voltage_max: float, y0: np.ndarray) -> float:
+    """Largest admissible |p_k| (see the module docstring); 1e300 stands for no cap."""
+    envelope = coef.linear_modal_peak(voltage_max) if voltage_max > 0 else 0.0
+    n = coef.n
+    scale = max(envelope, float(np.max(np.abs(y0[..., :n]), initial=0.0)))
+    if not math.isfinite(scale) or scale == 0.0:
+        return 1e300
+    return min(CAP_FACTOR * scale, 1e300)
+
+
+def initial_states(initial, n: int, f: np.ndarray, u: np.ndarray):
+    """Initial states (p, p') at t = 0, shape (R, 2n), and f, u broadcast to the R runs.
+
+    ``initial`` is None (rest), an array of shape (..., n) (displacements, at rest) or
+    (..., 2n), or a result with a ``final_state``; its leading axes broadcast with those
+    of the frequencies and voltages.
+    """
+    if initial is None:
+        return np.zeros((f.size, 2 * n)), f, u
+    y = np.asarray(getattr(initial, "final_state", initial), dtype=float)
+    if y.shape[-1:] == (n,):
+        y = np.concatenate([y, np.zeros_like(y)], axis=-1)
+    if y.shape[-1:] != (2 * n,):
+        raise PiezobeamError(f"initial state must end in {n} (p) or {2 * n} (p, p') values, got shape {y.shape}")
+    if not np.all(np.isfinite(y)):
+        raise PiezobeamError("initial state contains non-finite values")
+    try:
+        shape = np.broadcast_shapes(f.shape, y.shape[:-1])
+    except ValueError:
+        raise PiezobeamError(f"initial state of shape {y.shape} does not broadcast with the runs {f.shape}") from None
+    y = np.broadcast_to(y, shape + (2 * n,)).reshape(-1, 2 * n)
+    return np.ascontiguousarray(y, dtype=float), np.broadcast_to(f, shape), np.broadcast_to(u, shape)

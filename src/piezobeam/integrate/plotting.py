@@ -1,0 +1,132 @@
+"""Figures of time-integration results (matplotlib, no pyplot state)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["plot_steady_state", "plot_sweep"]
+
+_MM = 1e3
+
+
+def _figure(fig, size):
+    if fig is None:
+        from matplotlib.figure import Figure
+
+        fig = Figure(figsize=size, layout="constrained")
+    return fig
+
+
+def _flat(a: np.ndarray, tail: int = 0) -> np.ndarray:
+    return a.reshape((-1,) + a.shape[a.ndim - tail:]) if tail else a.reshape(-1)
+
+
+def plot_steady_state(result, which=-1, fig=None):
+    """Waveform (last period) and harmonic spectrum of one run; amplitude curve if several.
+
+    Parameters
+    ----------
+    result : SteadyStateSimulation
+    which : int
+        Flat index of the run whose waveform and spectrum are drawn.
+    fig : matplotlib.figure.Figure, optional
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    runs = int(np.prod(result.shape))
+    panels = 3 if runs > 1 else 2
+    fig = _figure(fig, (4.2 * panels, 3.6))
+    axes = fig.subplots(1, panels)
+    i = int(np.arange(runs)[which])
+    _waveform(axes[0], result, i)
+    _spectrum(axes[1], result, i)
+    if panels == 3:
+        _amplitude_curve(axes[2], result, i)
+    return fig
+
+
+def _run_title(result, i) -> str:
+    f = _flat(result.frequency_hz)[i]
+    u = _flat(result.voltage)[i]
+    state = "settled" if _flat(result.settled)[i] else "not settled"
+    return f"{f:.5g} Hz, {u:.4g} V ({state})"
+
+
+def _waveform(ax, result, i) -> None:
+    t = _flat(result.time, 1)[i]
+    w = _flat(result.displacement_m, 1)[i]
+    ax.plot((t - t[0]) * _flat(result.frequency_hz)[i], w * _MM, color="C0")
+    ax.axhline(0.0, color="0.7", lw=0.6)
+    ax.set_xlabel("t / T (last period)")
+    ax.set_ylabel("w at the point (mm)")
+    ax.set_title(_run_title(result, i), fontsize="medium")
+
+
+def _spectrum(ax, result, i) -> None:
+    h = _flat(result.harmonics, 1)[i]
+    order = np.arange(h.size)
+    finite = h[np.isfinite(h) & (h > 0)]
+    scale = finite.max() if finite.size else 1.0
+    floor = max(1e-16 * scale, 0.1 * finite.min()) if finite.size else 1e-16
+    shown = np.maximum(np.nan_to_num(h, nan=floor), floor) * _MM
+    ax.vlines(order, floor * _MM, shown, color="C1")
+    ax.plot(order, shown, "o", color="C1", ms=4)
+    level = result.tolerance * h[1] * _MM if h.size > 1 and np.isfinite(h[1]) else 0.0
+    if level > floor * _MM:
+        ax.axhline(level, color="0.5", ls=":", lw=0.8, label="tol x fundamental (residual transient)")
+        ax.legend(fontsize="small", loc="upper right")
+    ax.set_yscale("log")
+    ax.set_ylim(bottom=floor * _MM)
+    ax.set_xticks(order)
+    ax.set_xlabel("multiple of Omega")
+    ax.set_ylabel("harmonic amplitude (mm)")
+    ax.set_title("spectrum at the point", fontsize="medium")
+
+
+def _amplitude_curve(ax, result, i) -> None:
+    f = _flat(result.frequency_hz)
+    u = _flat(result.voltage)
+    x, label = (u, "voltage amplitude (V)") if np.ptp(u) > 0 and np.ptp(f) == 0 else (f, "frequency (Hz)")
+    a = _flat(result.amplitude_m) * _MM
+    ok = _flat(result.settled)
+    order = np.argsort(x, kind="stable")
+    ax.plot(x[order], a[order], "-", color="0.6", lw=0.8)
+    ax.plot(x[ok], a[ok], ".", color="C0", label="settled")
+    if not np.all(ok):
+        ax.plot(x[~ok], a[~ok], "x", color="C3", label="not settled / diverged")
+    ax.plot(x[i], a[i], "o", mfc="none", color="C1", ms=8)
+    ax.set_xlabel(label)
+    ax.set_ylabel("fundamental amplitude (mm)")
+    ax.legend(fontsize="small")
+
+
+def plot_sweep(result, fig=None):
+    """Fundamental amplitude against instantaneous frequency, sweep up and down together.
+
+    Parameters
+    ----------
+    result : FrequencySweep
+    fig : matplotlib.figure.Figure, optional
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    fig = _figure(fig, (6.4, 4.2))
+    ax = fig.subplots()
+    for curve, name, color, mark in ((result.up, "sweep up", "C0", ">"),
+                                     (result.down, "sweep down", "C3", "<")):
+        if curve.frequency_hz.size == 0:
+            continue
+        ax.plot(curve.frequency_hz, curve.amplitude_m * _MM, color=color, lw=1.2,
+                label=name if curve.success else f"{name} (diverged)")
+        step = max(1, curve.frequency_hz.size // 8)
+        ax.plot(curve.frequency_hz[step // 2::step], curve.amplitude_m[step // 2::step] * _MM, mark,
+                color=color, ms=5)
+    ax.set_xlabel("excitation frequency (Hz)")
+    ax.set_ylabel("fundamental amplitude at the point (mm)")
+    ax.set_title(f"slow sweep, {result.voltage:.4g} V, {result.rate_hz_per_s:.3g} Hz/s", fontsize="medium")
+    ax.legend()
+    return fig

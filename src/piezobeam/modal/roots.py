@@ -1,0 +1,158 @@
+"""Natural frequencies: Wittrick-Williams brackets, then a vectorised Illinois polish.
+
+Every step keeps, for each wanted mode k, an interval [a_k, b_k] with N(a_k) < k <= N(b_k),
+N the Wittrick-Williams count, so no mode can be missed or found twice.  The intervals are
+first separated until each holds exactly one natural frequency, then shrunk on the smooth
+eigen-determinant D of :mod:`._kernels` (continuous, no poles, a simple zero at the
+frequency) by the Illinois variant of regula falsi, with bisection whenever it stalls.  All modes advance
+together: one batched evaluation per iteration.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .assembly import SegmentedBeam
+
+__all__ = ["Roots", "natural_frequencies", "RTOL"]
+
+RTOL = 1e-14
+_MAX_SPLIT = 200
+_MAX_POLISH = 100
+
+
+@dataclass(frozen=True)
+class Roots:
+    """Circular frequencies of modes ``first..first+len-1`` (1-based) and solver counters."""
+
+    omega: np.ndarray
+    converged: np.ndarray
+    evaluations: int
+    beam: SegmentedBeam
+
+
+def _upper_guess(beam: SegmentedBeam, n: int) -> float:
+    """omega_n of a uniform beam with the largest EI / rhoA: an upper bound of the wanted ones."""
+    span = beam.x[-1] - beam.x[0]
+    # The factor keeps grid points off rational multiples of pi / span, where sub-structures
+    # of uniform beams have eigenvalues within rounding of each other.
+    return 1.0123456789 * ((n + 1) * np.pi / span) ** 2 * np.sqrt(np.max(beam.EI / beam.rhoA))
+
+
+def _grid(beam: SegmentedBeam, n: int):
+    """A refined beam and frequencies (uniform in sqrt(omega)) whose last count reaches n.
+
+    Returns
+    -------
+    work : SegmentedBeam
+        ``beam`` cut into members of nu <= pi at the top of the grid.
+    grid, counts : ndarray, shape (3 n + 8,)
+    evaluations : int
+    """
+    hi = _upper_guess(beam, n)
+    evaluations = 0
+    while True:
+        work = beam.refined(hi)
+        s = np.linspace(0.0, np.sqrt(hi), 3 * n + 9)[1:]
+        counts = work.evaluate(s * s).count
+        evaluations += 1
+        if counts[-1] >= n:
+            return work, s * s, counts, evaluations
+        hi *= 4.0
+
+
+def _separate(beam: SegmentedBeam, modes: np.ndarray, grid, counts):
+    """Brackets [a, b] with N(a) = k - 1 < k = N(b), a > 0, for each mode k in ``modes``."""
+    idx = np.searchsorted(counts, modes, side="left")  # first grid point with N >= k
+    b, nb = grid[idx], counts[idx]
+    a = np.where(idx > 0, grid[np.maximum(idx - 1, 0)], 0.0)
+    na = np.where(idx > 0, counts[np.maximum(idx - 1, 0)], 0)
+    evaluations = 0
+    for _ in range(_MAX_SPLIT):
+        open_ = (nb - na > 1) | (a == 0.0)
+        if not np.any(open_):
+            break
+        mid = 0.5 * (a[open_] + b[open_])
+        nm = beam.evaluate(mid).count
+        evaluations += 1
+        k = modes[open_]
+        below = nm < k
+        a[open_] = np.where(below, mid, a[open_])
+        na[open_] = np.where(below, nm, na[open_])
+        b[open_] = np.where(below, b[open_], mid)
+        nb[open_] = np.where(below, nb[open_], nm)
+    return a, b, evaluations
+
+
+def _polish(beam: SegmentedBeam, modes, a, b, rtol: float):
+    """Illinois iteration on D inside single-mode brackets; returns (omega, converged, evals).
+
+    D is taken at one node per mode (the best-conditioned one at the bracket's middle), so
+    that it is one continuous function of omega.  If D does not change sign over a bracket
+    (not expected), that mode is bisected on the count instead; after half the allowed
+    iterations every unfinished mode is bisected.
+    """
+    nodes = beam.evaluate(0.5 * (a + b)).node
+    fa = beam.evaluate(a, nodes).determinant
+    fb = beam.evaluate(b, nodes).determinant
+    by_sign = np.sign(fa) * np.sign(fb) < 0
+    last_side = np.zeros(a.shape, dtype=int)
+    evaluations = 3
+    done = (b - a) <= rtol * b
+    for it in range(_MAX_POLISH):
+        if np.all(done):
+            break
+        idx = np.flatnonzero(~done)
+        t = _trial(a[idx], b[idx], fa[idx], fb[idx], by_sign[idx] & (it < _MAX_POLISH // 2))
+        e = beam.evaluate(t, nodes[idx])
+        evaluations += 1
+        ft = e.determinant
+        left = np.where(by_sign[idx], np.sign(ft) == np.sign(fa[idx]), e.count < modes[idx])
+        a[idx] = np.where(left, t, a[idx])
+        b[idx] = np.where(left, b[idx], t)
+        fa_new = np.where(left, ft, fa[idx])
+        fb_new = np.where(left, fb[idx], ft)
+        # Illinois: when the same end moves twice running, halve the other end's value.
+        fb_new = np.where(left & (last_side[idx] == -1), 0.5 * fb_new, fb_new)
+        fa_new = np.where(~left & (last_side[idx] == 1), 0.5 * fa_new, fa_new)
+        fa[idx], fb[idx], last_side[idx] = fa_new, fb_new, np.where(left, -1, 1)
+        exact = by_sign[idx] & (ft == 0.0)
+        a[idx[exact]] = b[idx[exact]] = t[exact]
+        done[idx] = ((b[idx] - a[idx]) <= rtol * b[idx]) | exact
+    omega = np.where(by_sign, np.where(np.abs(fa) < np.abs(fb), a, b), 0.5 * (a + b))
+    return omega, done, evaluations
+
+
+def _trial(a, b, fa, fb, secant):
+    """Regula-falsi point strictly inside the bracket where ``secant``, else the midpoint."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = b - fb * (b - a) / (fb - fa)
+    bad = ~secant | ~np.isfinite(t) | (t <= a) | (t >= b)
+    return np.where(bad, 0.5 * (a + b), t)
+
+
+def natural_frequencies(beam: SegmentedBeam, first: int, last: int, rtol: float = RTOL) -> Roots:
+    """Circular frequencies of modes first..last (1-based, counting rigid modes).
+
+    Parameters
+    ----------
+    beam : SegmentedBeam
+    first, last : int
+        1-based mode numbers, first > beam.n_rigid.
+    rtol : float
+        Relative width of the final bracket.
+
+    Returns
+    -------
+    Roots
+        With the refined beam (members of nu <= pi) the frequencies were found on.
+    """
+    modes = np.arange(first, last + 1)
+    if modes.size == 0:
+        return Roots(np.zeros(0), np.zeros(0, bool), 0, beam)
+    work, grid, counts, n_grid = _grid(beam, last)
+    a, b, n_split = _separate(work, modes, grid, counts)
+    omega, done, n_polish = _polish(work, modes, a, b, rtol)
+    return Roots(omega, done, n_grid + n_split + n_polish, work)

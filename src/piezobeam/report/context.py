@@ -1,0 +1,208 @@
+"""What every step receives: the system, the grid settings, and shared caches.
+
+The modal analysis and the Ritz tensors of a system are needed by several steps; the
+:class:`Context` computes each once per report (per system and convention) and hands the
+same object to every step that asks.  Steps never mutate what they receive.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from functools import cached_property
+
+import numpy as np
+
+from ..system import PiezoBeam, paper_to_consistent
+
+__all__ = ["Settings", "Context", "PAPER_FIRST_FREQUENCY", "PAPER_LINEAR_EXCESS", "WEAK_FIELD_STRAIN"]
+
+#: The measured first natural frequency of the paper's set-up, Hz (section 5).
+PAPER_FIRST_FREQUENCY = 15.58
+
+#: The largest difference between measured and linearly extrapolated amplitude that the paper
+#: reports (section 1, Fig. 2), %.
+PAPER_LINEAR_EXCESS = 200.0
+
+#: Peak ceramic strain beyond which the weak-field law is extrapolated (the strain-polynomial
+#: law was fitted to weak-field measurements; responses beyond this are shaded in figures).
+WEAK_FIELD_STRAIN = 1.0e-4
+
+
+@dataclass(frozen=True)
+class Settings:
+    """Grid sizes and integration lengths of the report.
+
+    :meth:`full` is the study as reported; :meth:`reduced` shrinks grids, sweep lengths and
+    tolerances (``--quick``, for CI) while every figure is still drawn.
+
+    Attributes
+    ----------
+    n_modes : int
+        Modes in the table of step 1 (and computed for every system).
+    voltages : (float, float)
+        Voltage range U0 of every amplitude-vs-voltage curve, V (the paper's amplifier: 100 V).
+    n_voltages, n_frequencies, backbone_voltages, ti_voltages : int
+        Points of the HB voltage grid, the HB frequency grid, the backbone and the
+        time-integration / FE comparison (step 5).
+    sweep_cases : tuple of (mode, U0, (lo, hi))
+        Frequency responses of step 6: 0-based mode, voltage, band relative to omega_k.
+    sweep_periods, steps_per_period : int
+        Excitation cycles of each time-integration sweep and RK4 steps per cycle.
+    spectrum_modes, spectrum_voltage, patch_shift
+        Step 7: shape functions, U0 (V) and the bottom patch's shift (m).
+    convergence_voltage, convergence_modes, convergence_tol
+        Step 9: U0 (V), the mode counts and the settling tolerance.
+    fe_elements, fe_options
+        Step 5: (patch, other) element counts (the paper's 3 and 10) and options of
+        :func:`piezobeam.fem.amplitude_curve`.
+    ti_tol : float
+        Settling tolerance of the time integration in step 5.
+    identify_points, identify_noise
+        Step 8: points per synthetic curve and their relative noise.
+    weak_field_strain : float
+        Peak ceramic strain beyond which results are marked as extrapolated.
+    """
+
+    quick: bool = False
+    n_modes: int = 5
+    voltages: tuple[float, float] = (0.0, 100.0)
+    n_voltages: int = 201
+    n_frequencies: int = 401
+    backbone_voltages: int = 41
+    ti_voltages: int = 11
+    sweep_cases: tuple = ((0, 100.0, (0.985, 1.005)), (1, 10.0, (0.97, 1.005)))
+    sweep_periods: int = 20000
+    steps_per_period: int = 64
+    spectrum_modes: int = 2
+    spectrum_voltage: float = 100.0
+    patch_shift: float = 0.010
+    convergence_voltage: float = 50.0
+    convergence_modes: tuple[int, ...] = (1, 2, 3, 4)
+    convergence_tol: float = 1e-6
+    fe_elements: tuple[int, int] = (3, 10)
+    fe_options: dict = field(default_factory=dict, hash=False, compare=False)
+    ti_tol: float = 1e-6
+    identify_points: int = 25
+    identify_noise: float = 0.01
+    weak_field_strain: float = WEAK_FIELD_STRAIN
+
+    @classmethod
+    def full(cls) -> "Settings":
+        return cls()
+
+    @classmethod
+    def reduced(cls) -> "Settings":
+        return cls(quick=True, n_voltages=41, n_frequencies=121, backbone_voltages=9, ti_voltages=4,
+                   sweep_periods=4000, convergence_tol=1e-4, ti_tol=1e-4,
+                   steps_per_period=48, fe_options={"periods": 60})
+
+    @classmethod
+    def choose(cls, quick: bool) -> "Settings":
+        return cls.reduced() if quick else cls.full()
+
+
+class Context:
+    """The system and settings of one report, with per-report caches.
+
+    Parameters
+    ----------
+    system : PiezoBeam
+        The set-up studied (its convention is the one its parameters belong to).
+    settings : Settings
+    """
+
+    def __init__(self, system: PiezoBeam, settings: Settings):
+        self.system = system
+        self.settings = settings
+        self._modes: dict = {}
+        self._roms: dict = {}
+
+    @property
+    def point(self) -> float:
+        """The measurement point x, m."""
+        return self.system.default_point
+
+    def modes(self, system: PiezoBeam | None = None, count: int | None = None):
+        """Exact modes of ``system`` (default: the report's), at least ``count`` of them."""
+        from ..modal import exact_modes
+
+        system = self.system if system is None else system
+        count = self.settings.n_modes if count is None else count
+        key = _modal_key(system)
+        cached = self._modes.get(key)
+        if cached is None or len(cached.omega) < count:
+            cached = exact_modes(system, max(count, self.settings.n_modes))
+            self._modes[key] = cached
+        return cached
+
+    def bare_modes(self, count: int | None = None):
+        """Exact modes of the bare beam (the paper's comparison basis, section 5)."""
+        return self.modes(self.system.without_patches(), count)
+
+    def rom(self, system: PiezoBeam | None = None, modes=(0,), basis: str = "piezo"):
+        """The Ritz model of ``system`` on ``modes`` (0-based) of the given basis."""
+        from ..rom import reduced_model
+
+        system = self.system if system is None else system
+        key = (system, tuple(modes), basis)
+        if key not in self._roms:
+            n = max(modes) + 1
+            modal = self.modes(system, n) if basis == "piezo" else self.modes(system.without_patches(), n)
+            self._roms[key] = reduced_model(system, modes=tuple(modes), basis=basis, modal=modal)
+        return self._roms[key]
+
+    def oscillator(self, system: PiezoBeam | None = None, mode: int = 0):
+        """The single-mode oscillator (eq. 26) of shape function ``mode`` (0-based)."""
+        from ..hb import SingleModeOscillator
+
+        return SingleModeOscillator.from_model(self.rom(system, modes=(mode,)))
+
+    def shape_at_point(self, system: PiezoBeam | None = None, mode: int = 0) -> float:
+        """Phi_k at the measurement point: the factor from p_k to the deflection there."""
+        rom = self.rom(system, modes=(mode,))
+        return float(rom.shape_values([self.point])[0, 0])
+
+    def strain_per_unit_p(self, system: PiezoBeam | None = None, mode: int = 0) -> float:
+        """Peak ceramic strain per unit modal amplitude of shape function ``mode``."""
+        rom = self.rom(system, modes=(mode,))
+        return float(np.asarray(rom.peak_strain(np.array([1.0]))))
+
+    def steady_states(self, system: PiezoBeam | None = None, mode: int = 0, omega=None, voltage=None):
+        """All single-harmonic steady states (section 4.3) of mode ``mode`` at (omega, voltage)."""
+        from ..hb import harmonic_balance
+
+        return harmonic_balance(self.oscillator(system, mode), omega, voltage,
+                                shape_at_point=self.shape_at_point(system, mode),
+                                strain_per_unit_p=self.strain_per_unit_p(system, mode))
+
+    def amplitude_limit(self, system: PiezoBeam | None = None, mode: int = 0) -> float:
+        """Amplitude at the measurement point (m) at which the weak-field strain is reached."""
+        per_p = self.strain_per_unit_p(system, mode)
+        if not np.isfinite(per_p) or per_p <= 0:
+            return float("inf")
+        return self.settings.weak_field_strain / per_p * abs(self.shape_at_point(system, mode))
+
+    @cached_property
+    def paper_reading(self) -> PiezoBeam:
+        """The system's parameters read under the paper's printed convention."""
+        return self.system.with_convention("paper")
+
+    @cached_property
+    def consistent_reading(self) -> PiezoBeam:
+        """The same parameter values read under the consistent derivation."""
+        return self.system.with_convention("consistent")
+
+    @cached_property
+    def converted(self) -> PiezoBeam:
+        """The paper-convention parameters expressed for the consistent model (SPEC.md)."""
+        system = self.paper_reading
+        active = {p.material for p in system.patches}
+        mats = [paper_to_consistent(m) for m in system.materials if m.name in active]
+        return replace(system.with_materials(*mats), convention="consistent")
+
+
+def _modal_key(system: PiezoBeam):
+    """Short-circuit modes depend on the linear data only, not on the non-linear law."""
+    linear = tuple(replace(m, youngs_modulus_1=0.0, youngs_modulus_2=0.0, d31_1=0.0, d31_2=0.0)
+                   for m in system.materials)
+    return replace(system, materials=linear, convention="consistent")

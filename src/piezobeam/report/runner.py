@@ -1,0 +1,241 @@
+"""Running the study: every step in turn, each isolated from the others' failures.
+
+Output layout of ``out_dir``::
+
+    report.html          self-contained report (inline CSS, embedded figures)
+    summary.json         per-step status, timings, key numbers, errors
+    system.toml          the resolved configuration (piezobeam.system.dumps)
+    data/<step>.json     every number behind the step's figure
+    data/<step>.csv      the step's main table
+    figures/<step>.png   the figure, raster
+    figures/<step>.svg   the figure, vector
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+import traceback
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable, Sequence
+
+from ..system import PiezoBeam, dumps
+from .context import Context, Settings
+from .files import write_csv, write_figure, write_json
+from .html import render_report, render_sentence
+from .registry import Step, StepOutput, registered_steps
+
+__all__ = ["run_report", "ReportResult", "StepRecord"]
+
+TITLE = "piezobeam report: non-linear piezo-beam study"
+
+
+@dataclass
+class StepRecord:
+    """The outcome of one step.
+
+    Attributes
+    ----------
+    name, title, paper : str
+    index : int
+        1-based position in the report.
+    status : {'ok', 'failed'}
+    seconds : float
+        Wall-clock time of the step (computation and files).
+    output : StepOutput or None
+        None when the step failed.
+    error : str
+        ``"ExceptionType: message"`` of a failed step, else empty.
+    traceback : str
+        The full traceback of a failed step (also in ``summary.json``).
+    files : dict of str to Path
+        ``json``, ``csv``, ``png``, ``svg`` as written.
+    """
+
+    name: str
+    title: str
+    paper: str
+    index: int
+    status: str = "ok"
+    seconds: float = 0.0
+    output: StepOutput | None = None
+    error: str = ""
+    traceback: str = ""
+    files: dict[str, Path] = field(default_factory=dict)
+    root: Path | None = None
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+    @property
+    def png(self) -> Path | None:
+        return self.files.get("png")
+
+    def relative_files(self) -> list[str]:
+        return [p.relative_to(self.root).as_posix() for p in self.files.values()]
+
+    def summary(self) -> dict:
+        out = {"index": self.index, "title": self.title, "paper": self.paper, "status": self.status,
+               "seconds": round(self.seconds, 4), "keys": self.output.keys if self.output else {},
+               "files": self.relative_files()}
+        if not self.ok:
+            out["error"] = self.error
+            out["traceback"] = self.traceback
+        return out
+
+
+@dataclass
+class ReportResult:
+    """What :func:`run_report` produced.
+
+    Attributes
+    ----------
+    out_dir : Path
+    records : list of StepRecord
+        In report order.
+    html, summary, system_file : Path
+    seconds : float
+        Wall-clock time of the whole report.
+    """
+
+    out_dir: Path
+    records: list[StepRecord]
+    html: Path
+    summary: Path
+    system_file: Path
+    seconds: float
+
+    @property
+    def ok(self) -> bool:
+        """True when every step succeeded."""
+        return all(r.ok for r in self.records)
+
+    @property
+    def exit_code(self) -> int:
+        """0 when every step succeeded, 1 otherwise."""
+        return 0 if self.ok else 1
+
+    @property
+    def statuses(self) -> dict[str, str]:
+        return {r.name: r.status for r in self.records}
+
+    @property
+    def failed(self) -> list[StepRecord]:
+        return [r for r in self.records if not r.ok]
+
+
+def run_report(system: PiezoBeam, out_dir, quick: bool = False,
+               progress: Callable[[StepRecord], None] | None = None,
+               steps: Sequence[Step] | None = None, settings: Settings | None = None) -> ReportResult:
+    """Reproduce the paper's study for ``system`` and write the report into ``out_dir``.
+
+    Parameters
+    ----------
+    system : PiezoBeam
+        The set-up studied, e.g. :func:`piezobeam.system.default_system`.
+    out_dir : str or Path
+        Created if missing; existing report files are overwritten.
+    quick : bool
+        Reduced grids and integration lengths (CI); every figure is still drawn.
+    progress : callable, optional
+        Called as ``progress(record)`` after each step.
+    steps : sequence of Step, optional
+        The steps to run (default: every registered step, :data:`~piezobeam.report.STEPS`).
+    settings : Settings, optional
+        Overrides the grids chosen by ``quick``.
+
+    Returns
+    -------
+    ReportResult
+        ``result.exit_code`` is 0 only if every step succeeded.
+
+    Examples
+    --------
+    >>> from piezobeam.system import default_system
+    >>> result = run_report(default_system(), "out", quick=True)   # doctest: +SKIP
+    >>> result.statuses["modes"]                                   # doctest: +SKIP
+    'ok'
+    """
+    start = time.perf_counter()
+    root = Path(out_dir)
+    for sub in ("data", "figures"):
+        (root / sub).mkdir(parents=True, exist_ok=True)
+    system_text = dumps(system)
+    system_file = root / "system.toml"
+    system_file.write_text(system_text, encoding="utf-8")
+    ctx = Context(system, settings or Settings.choose(quick))
+    steps = registered_steps() if steps is None else list(steps)
+    records = []
+    for index, step in enumerate(steps, start=1):
+        record = _run_step(step, index, ctx, root)
+        records.append(record)
+        if progress is not None:
+            progress(record)
+    html_path = root / "report.html"
+    html_path.write_text(render_report(records, system_text, TITLE, ctx.settings.quick), encoding="utf-8")
+    seconds = time.perf_counter() - start
+    summary = _summary(records, system, ctx.settings, seconds)
+    summary_path = write_json(root / "summary.json", summary)
+    return ReportResult(root, records, html_path, summary_path, system_file, seconds)
+
+
+def _run_step(step: Step, index: int, ctx: Context, root: Path) -> StepRecord:
+    record = StepRecord(step.name, step.title, step.paper, index, root=root)
+    _remove_stale(root, step.name)
+    t0 = time.perf_counter()
+    try:
+        output = step(ctx)
+        render_sentence(step.name, output.sentence, output.keys, output.key_formats)
+        record.files = _write_outputs(root, step, output)
+        record.output = output
+    except Exception as err:  # noqa: BLE001 - a failing step must not stop the report
+        record.status = "failed"
+        record.error = f"{type(err).__name__}: {err}"
+        record.traceback = traceback.format_exc()
+        _remove_stale(root, step.name)
+        record.files = {}
+    finally:
+        record.seconds = time.perf_counter() - t0
+    return record
+
+
+def _write_outputs(root: Path, step: Step, output: StepOutput) -> dict[str, Path]:
+    files = {}
+    payload = {"step": step.name, "title": step.title, "paper": step.paper,
+               "sentence": output.sentence, "keys": output.keys, "data": output.data}
+    files["json"] = write_json(root / "data" / f"{step.name}.json", payload)
+    columns = output.table.columns if output.table is not None else {
+        "key": list(output.keys), "value": list(output.keys.values())}
+    files["csv"] = write_csv(root / "data" / f"{step.name}.csv", columns)
+    if output.figure is not None:
+        files["png"], files["svg"] = write_figure(output.figure, root / "figures" / step.name)
+        _close(output.figure)
+    return files
+
+
+def _close(figure) -> None:
+    """Release a figure that pyplot manages (figures drawn by :mod:`.figures` are not)."""
+    plt = sys.modules.get("matplotlib.pyplot")
+    if plt is not None:
+        plt.close(figure)
+
+
+def _remove_stale(root: Path, name: str) -> None:
+    for path in (root / "data" / f"{name}.json", root / "data" / f"{name}.csv",
+                 root / "figures" / f"{name}.png", root / "figures" / f"{name}.svg"):
+        path.unlink(missing_ok=True)
+
+
+def _summary(records, system: PiezoBeam, settings: Settings, seconds: float) -> dict:
+    return {
+        "title": TITLE,
+        "ok": all(r.ok for r in records),
+        "quick": settings.quick,
+        "convention": system.convention,
+        "seconds": round(seconds, 4),
+        "n_steps": len(records),
+        "n_failed": sum(not r.ok for r in records),
+        "steps": {r.name: r.summary() for r in records},
+    }

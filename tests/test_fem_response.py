@@ -1,0 +1,131 @@
+"""Newmark steady states of the FE model: linear limits, energy balance, the paper's set-up."""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from piezobeam.errors import PiezobeamError
+from piezobeam.fem import FEModel, fe_response, harmonic_balance, harmonic_response
+from piezobeam.system import default_system
+
+F_TEST, U_TEST, X_OUT = 15.6, 20.0, 0.37  # just above the first resonance, single-valued
+
+
+def linear_material(system):
+    mat = system.materials[0]
+    return system.with_materials(replace(mat, youngs_modulus_1=0.0, youngs_modulus_2=0.0, d31_1=0.0, d31_2=0.0))
+
+
+@pytest.fixture(scope="module")
+def paper_model():
+    return FEModel.from_system(default_system())
+
+
+@pytest.fixture(scope="module")
+def paper_response(paper_model):
+    return fe_response(paper_model, F_TEST, U_TEST, X_OUT)
+
+
+def linear_amplitude(model, omega, voltage=1.0, point=X_OUT):
+    return abs(model.interpolation([point])[0] @ harmonic_response(model, omega, voltage))
+
+
+def test_linear_newmark_orbit_is_the_tustin_warped_harmonic_response():
+    """Average acceleration on a periodic orbit = the linear response at (2/dt) tan(Omega dt / 2)."""
+    model = FEModel.from_system(linear_material(default_system()))
+    r = fe_response(model, 15.4, 10.0, X_OUT, richardson=False)
+    dt = 1 / 15.4 / r.steps_per_period
+    warped = 2 / dt * np.tan(np.pi * 15.4 * dt)
+    assert r.settled and r.amplitude_m == pytest.approx(linear_amplitude(model, warped, 10.0), rel=1e-8)
+    assert r.harmonics["2"] < 1e-10 * r.amplitude_m and r.harmonics["3"] < 1e-10 * r.amplitude_m
+
+
+def test_richardson_extrapolation_recovers_the_exact_in_time_linear_response():
+    model = FEModel.from_system(linear_material(default_system()))
+    r = fe_response(model, 15.4, 10.0, X_OUT)
+    exact = linear_amplitude(model, 2 * np.pi * 15.4, 10.0)
+    assert abs(r.amplitude_m / exact - 1) < 5e-5
+    assert r.time_step_error_m > 1e-3 * exact  # the raw 2N-step run is off by about 0.2 %
+
+
+def test_start_from_rest_settles_on_the_steady_state_of_a_well_damped_beam():
+    system = linear_material(default_system())
+    system = replace(system, damping=replace(system.damping, alpha=30.0))
+    model = FEModel.from_system(system)
+    r = fe_response(model, 15.4, 10.0, X_OUT, start="rest", richardson=False)
+    dt = 1 / 15.4 / r.steps_per_period
+    warped = 2 / dt * np.tan(np.pi * 15.4 * dt)
+    assert r.settled and 5 < r.periods < 60
+    assert r.amplitude_m == pytest.approx(linear_amplitude(model, warped, 10.0), rel=2e-4)
+
+
+def test_energy_balance_of_the_steady_state(paper_response):
+    """Electrical work per period = Rayleigh dissipation per period."""
+    r = paper_response
+    assert r.input_energy > 0
+    assert abs(r.input_energy / r.dissipated_energy - 1) < 1e-3
+
+
+def test_energy_balance_is_exact_for_the_linear_scheme():
+    model = FEModel.from_system(linear_material(default_system()))
+    r = fe_response(model, 15.5, 5.0, X_OUT, richardson=False)
+    assert abs(r.input_energy / r.dissipated_energy - 1) < 1e-8
+
+
+def test_paper_mesh_nonlinear_steady_state_near_the_first_resonance(paper_model, paper_response):
+    """15.6 Hz, 20 V on the paper's 13 elements: 2.649 mm at x = 370 mm, 10 % below linear."""
+    r = paper_response
+    assert r.success and r.settled
+    assert r.amplitude_m == pytest.approx(2.6487e-3, rel=2e-4)
+    # the same FE model solved by a five-harmonic balance (exact in time)
+    hb = harmonic_balance(paper_model, 2 * np.pi * F_TEST, U_TEST, harmonics=5)
+    assert r.amplitude_m == pytest.approx(hb.amplitude(X_OUT), rel=5e-4)
+    linear = linear_amplitude(paper_model, 2 * np.pi * F_TEST, U_TEST)
+    assert 0.85 < r.amplitude_m / linear < 0.95
+    # symmetric layout: no even harmonics; a small third harmonic from the cubic terms
+    assert r.harmonics["2"] < 1e-6 * r.amplitude_m
+    assert 1e-6 < r.harmonics["3"] / r.amplitude_m < 1e-3
+    assert r.peak_m == pytest.approx(r.amplitude_m, rel=2e-3)
+    assert 2e-5 < r.peak_strain < 1e-4
+
+
+def test_the_test_point_is_single_valued(paper_model):
+    """Balances continued up and down in frequency at 20 V meet at 15.6 Hz."""
+    amplitudes = []
+    for sweep in (np.arange(15.30, 15.61, 0.05), np.arange(15.90, 15.59, -0.05)):
+        hb = None
+        for f in sweep:
+            hb = harmonic_balance(paper_model, 2 * np.pi * f, U_TEST, start=hb)
+            assert hb.success
+        amplitudes.append(hb.amplitude(X_OUT))
+    assert amplitudes[0] == pytest.approx(amplitudes[1], rel=1e-8)
+
+
+def test_past_the_peak_of_the_moment_curvature_law_the_integration_reports_why(paper_model):
+    r = fe_response(paper_model, 15.58, 100.0, X_OUT, richardson=False, periods=3, start="linear")
+    assert not r.success and np.isnan(r.amplitude_m)
+    assert "past its peak" in r.message
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"frequency": -1.0}, "frequency must be positive"),
+    ({"voltage": -5.0}, "must not be negative"),
+    ({"point": 0.5}, "outside the beam"),
+    ({"periods": 0}, "periods"),
+])
+def test_bad_input_is_a_piezobeam_error(paper_model, kwargs, match):
+    args = {"frequency": 15.0, "voltage": 1.0, "point": X_OUT} | kwargs
+    with pytest.raises(PiezobeamError, match=match):
+        fe_response(paper_model, **args)
+
+
+def test_default_frequency_is_the_first_fe_natural_frequency(paper_model):
+    r = fe_response(paper_model, None, 0.0, X_OUT, richardson=False)
+    assert r.frequency_hz == pytest.approx(15.5775, abs=1e-3)
+    assert r.amplitude_m == 0.0 and r.settled
+
+
+def test_plot_draws(paper_response):
+    fig = paper_response.plot()
+    assert len(fig.axes) == 2

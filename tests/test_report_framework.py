@@ -1,0 +1,93 @@
+"""The report's machinery with trivial steps: files, failure isolation, exit code, HTML keys."""
+
+import json
+import re
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from piezobeam.report import Step, StepOutput, Table, run_report
+from piezobeam.report.figures import new_figure
+from piezobeam.report.html import render_sentence
+from piezobeam.system import default_system
+
+
+def _line_step(ctx):
+    x = np.linspace(0.0, 1.0, 11)
+    fig, ax = new_figure()
+    ax.plot(x, x**2)
+    return StepOutput("The square of {x:.2f} is {y:.4g}, and nothing is {z}.",
+                      keys={"x": 0.5, "y": 0.25, "z": float("nan")},
+                      data={"x": x, "y": x**2}, table=Table({"x": x, "y": x**2}), figure=fig)
+
+
+def _failing_step(ctx):
+    raise RuntimeError("injected failure")
+
+
+OK = Step("line", "A parabola", _line_step)
+BAD = Step("broken", "A step that fails", _failing_step)
+
+
+@pytest.fixture(scope="module")
+def mixed(tmp_path_factory):
+    out = tmp_path_factory.mktemp("mixed")
+    seen = []
+    result = run_report(default_system(), out, quick=True, steps=[BAD, OK], progress=seen.append)
+    return result, seen
+
+
+def test_failure_is_isolated_and_reported(mixed):
+    result, seen = mixed
+    assert [r.name for r in seen] == ["broken", "line"]
+    assert result.statuses == {"broken": "failed", "line": "ok"}
+    assert result.exit_code == 1
+    summary = json.loads(result.summary.read_text())
+    assert summary["ok"] is False and summary["n_failed"] == 1
+    assert summary["steps"]["broken"]["error"] == "RuntimeError: injected failure"
+    html = result.html.read_text()
+    assert "injected failure" in html
+    assert 'data-step="broken" data-status="failed"' in html
+
+
+def test_successful_step_writes_every_file(mixed):
+    result, _ = mixed
+    out = result.out_dir
+    for rel in ("data/line.json", "data/line.csv", "figures/line.png", "figures/line.svg",
+                "system.toml", "report.html", "summary.json"):
+        assert (out / rel).stat().st_size > 0, rel
+    assert not (out / "data/broken.json").exists()
+    data = json.loads((out / "data/line.json").read_text())
+    assert data["data"]["y"][-1] == 1.0
+    assert data["keys"]["z"] is None
+    assert (out / "data/line.csv").read_text().splitlines()[0] == "x,y"
+
+
+def test_html_is_self_contained(mixed):
+    html = mixed[0].html.read_text()
+    assert re.search(r'(src|href)="(https?:)?//', html) is None
+    assert "<link" not in html and "<script" not in html
+    assert 'src="data:image/png;base64,' in html
+
+
+def test_sentence_tags_numbers():
+    text = render_sentence("s", "a {v:.3f} b", {"v": 1.23456})
+    assert 'data-key="s.v"' in text and ">1.235<" in text
+    with pytest.raises(KeyError):
+        render_sentence("s", "{missing}", {})
+
+
+def test_cli_exit_code_and_terminal_message(tmp_path, monkeypatch):
+    from piezobeam.cli import report as cli_report
+    import piezobeam.report as report
+
+    monkeypatch.setattr(report, "registered_steps", lambda: [OK, BAD])
+    res = CliRunner().invoke(cli_report.command, ["--out", str(tmp_path), "--quick", "--no-progress"])
+    assert res.exit_code == 1
+    assert "injected failure" in res.output
+    assert (tmp_path / "figures/line.png").exists()
+
+    monkeypatch.setattr(report, "registered_steps", lambda: [OK])
+    res = CliRunner().invoke(cli_report.command, ["--out", str(tmp_path / "ok"), "--quick"])
+    assert res.exit_code == 0, res.output
