@@ -26,8 +26,9 @@ def test_one_mode_agrees_with_harmonic_balance(paper_four):
     assert np.all(hb.count == 1)
     r = simulate(one, X, f_hz, volts)
     assert r.settled.all()
-    # the 3 Omega harmonic the single-harmonic balance leaves out is ~1e-4 of the fundamental
-    np.testing.assert_allclose(r.amplitude_m, hb.amplitude_at_point[:, 0], rtol=1e-3)
+    # the 3 Omega harmonic the single-harmonic balance leaves out is ~1e-5 of the fundamental here;
+    # the rest is the settling tolerance
+    np.testing.assert_allclose(r.amplitude_m, hb.amplitude_at_point[:, 0], rtol=2e-5)
 
 
 def test_four_coupled_modes_agree_with_one_near_the_first_resonance(paper_four):

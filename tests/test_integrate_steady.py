@@ -138,3 +138,27 @@ def test_stiff_highest_mode_sets_the_step():
     assert r.settled and r.steps_per_period >= 2 * np.pi * 1e3 / (2 * np.pi * 0.15)
     with pytest.raises(PiezobeamError, match="unstable"):
         simulate(model, 0.0, 0.15, 0.1, steps_per_period=256)
+
+
+def test_batch_runs_are_independent_and_chunking_is_exact():
+    """A run gives the same bits alone, in a batch, and advanced in progress-bar chunks.
+
+    (The step and the period limit are fixed here: by default both follow the batch.)
+    """
+    f = np.array([0.15, 0.19, 0.22])
+    kw = dict(steps_per_period=128, periods=3000)
+    batch = simulate(DUFFING, 0.0, f, FORCE, **kw)
+    alone = simulate(DUFFING, 0.0, f[1], FORCE, **kw)
+    calls = []
+    chunked = simulate(DUFFING, 0.0, f, FORCE, progress=lambda done, total: calls.append((done, total)), **kw)
+    assert batch.amplitude_m[1] == alone.amplitude_m
+    np.testing.assert_array_equal(chunked.final_state, batch.final_state)
+    np.testing.assert_array_equal(chunked.periods_used, batch.periods_used)
+    assert len(calls) > 1 and all(d <= t for d, t in calls)
+
+
+def test_continuing_from_a_result_keeps_the_steady_state():
+    first = simulate(DUFFING, 0.0, 0.2, FORCE, tol=1e-9)
+    again = simulate(DUFFING, 0.0, 0.2, FORCE, tol=1e-9, initial=first)
+    assert again.periods_used <= first.window + 1
+    assert again.amplitude_m == pytest.approx(first.amplitude_m, rel=1e-8)

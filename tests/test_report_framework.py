@@ -91,3 +91,20 @@ def test_cli_exit_code_and_terminal_message(tmp_path, monkeypatch):
     monkeypatch.setattr(report, "registered_steps", lambda: [OK])
     res = CliRunner().invoke(cli_report.command, ["--out", str(tmp_path / "ok"), "--quick"])
     assert res.exit_code == 0, res.output
+
+
+def test_cli_reads_a_system_file(tmp_path, monkeypatch):
+    from dataclasses import replace
+
+    from piezobeam.cli import report as cli_report
+    import piezobeam.report as report
+    from piezobeam.system import dumps, loads
+
+    system = default_system()
+    shorter = replace(system, beam=replace(system.beam, length=0.39))
+    path = tmp_path / "beam.toml"
+    path.write_text(dumps(shorter))
+    monkeypatch.setattr(report, "registered_steps", lambda: [OK])
+    res = CliRunner().invoke(cli_report.command, [str(path), "--out", str(tmp_path / "out"), "--no-progress"])
+    assert res.exit_code == 0, res.output
+    assert loads((tmp_path / "out/system.toml").read_text()) == shorter

@@ -124,3 +124,12 @@ def test_quadrature_converged():
     for name in ("mass", "stiffness", "forcing", "cubic", "parametric_linear", "parametric_quadratic"):
         x, y = getattr(a, name), getattr(b, name)
         np.testing.assert_allclose(x, y, rtol=0, atol=1e-11 * np.abs(y).max())
+
+
+def test_shape_values_reject_points_off_the_beam():
+    from piezobeam.errors import PiezobeamError
+
+    rom = reduced_model(default_system(), modes=(0,))
+    assert rom.shape_values(np.array([0.0, 0.4])).shape == (1, 2)
+    with pytest.raises(PiezobeamError, match="outside the beam"):
+        rom.shape_values(np.array([0.5]))

@@ -10,6 +10,7 @@ from ..errors import PiezobeamError
 from ..identify import LOSSES, PARAMETERS, RESIDUALS, fit, read_measurements
 from ..identify.parameters import check_names
 from ..system import dumps
+from ..system.units import to_si
 from .common import emit_json, json_option, plot_option, progress, quantity, resolve_system
 
 __all__ = ["command"]
@@ -21,6 +22,8 @@ __all__ = ["command"]
               help="System file (TOML); default: the paper's set-up.")
 @click.option("--fit", "names", required=True, metavar="P1,P2,...",
               help=f"Parameters to fit, comma-separated: {', '.join(PARAMETERS)}.")
+@click.option("--start", "start_text", metavar="P=V,...",
+              help="Starting values overriding the system's, e.g. youngs_modulus_2=-1e19,d31_2='-0.1 m/V'.")
 @click.option("--material", help="Material whose parameters are fitted (default: the only piezo material).")
 @click.option("--point", type=quantity("length", minimum=0),
               help="Measurement point for files without a point column (default: the system's).")
@@ -47,7 +50,7 @@ __all__ = ["command"]
               help="Write the fitted system as a TOML file.")
 @json_option
 @plot_option
-def command(data, config, names, material, point, loss, f_scale, residuals, starts, seed,
+def command(data, config, names, start_text, material, point, loss, f_scale, residuals, starts, seed,
             calibrate_frequency, natural_frequency, convention, validate_paths, validation_plot,
             write_config, as_json, plot_path):
     """Fit material parameters to measured curves DATA.csv ... (docs/identification.md).
@@ -58,6 +61,7 @@ def command(data, config, names, material, point, loss, f_scale, residuals, star
     combination.
     """
     fit_names = check_names(names)
+    start = _starts(start_text)
     if calibrate_frequency and natural_frequency is not None:
         raise PiezobeamError("give either --calibrate-frequency or --natural-frequency, not both")
     system = resolve_system(config, convention)
@@ -65,7 +69,7 @@ def command(data, config, names, material, point, loss, f_scale, residuals, star
     curves = read_measurements(*data, point=default_point)
     checks = [c for p in validate_paths for c in read_measurements(p, point=default_point)]
     with progress(starts, "fitting", enabled=not as_json) as advance:
-        result = fit(system, curves, fit_names, material=material, loss=loss, f_scale=f_scale,
+        result = fit(system, curves, fit_names, material=material, start=start, loss=loss, f_scale=f_scale,
                      residuals=residuals, starts=starts, seed=seed,
                      calibrate_frequency=calibrate_frequency, natural_frequency_hz=natural_frequency,
                      progress=advance)
@@ -88,6 +92,28 @@ def command(data, config, names, material, point, loss, f_scale, residuals, star
                    f"rms relative error {100 * v.rms_relative_error:.2f} %")
     if write_config is not None:
         click.echo(f"fitted system written to {write_config}")
+
+
+_KINDS = {"youngs_modulus_1": "pressure", "youngs_modulus_2": "pressure", "d31_1": "d31",
+          "d31_2": "d31", "alpha": "rate", "beta": "time"}
+
+
+def _starts(text):
+    """``name=value,...`` -> dict of SI values (values may carry units)."""
+    if not text:
+        return None
+    out = {}
+    for item in text.split(","):
+        name, sep, value = item.partition("=")
+        name = name.strip()
+        if not sep:
+            raise PiezobeamError(f"--start: expected NAME=VALUE, got {item!r}")
+        check_names([name])
+        try:
+            out[name] = to_si(value.strip().strip("'\""), _KINDS[name])
+        except ValueError as err:
+            raise PiezobeamError(f"--start: {name}: {err}") from None
+    return out
 
 
 def _validation_figure(validations):

@@ -10,7 +10,7 @@ import click
 from ..errors import PiezobeamError
 
 # Each module defines ``command``, a click command or group, registered under its name.
-_COMMANDS = ("config", "modes", "fem", "response", "frf", "simulate", "report")
+_COMMANDS = ("config", "modes", "fem", "response", "frf", "simulate", "report", "identify", "synth")
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})

@@ -52,7 +52,8 @@ def command(file, voltage_range, count, frequency, mode, kind, noise, seed, poin
     system = resolve_system(file, convention)
     curve = synthesize(system, np.linspace(vmin, vmax, count), frequency, point, noise=noise,
                        seed=seed, kind=kind, mode=mode, label=label)
-    curve = replace(curve, label=label or f"{kind}-mode{curve.mode}")
+    at = f"-{curve.frequency_hz[0]:.5g}Hz" if kind == "amplitude" else ""
+    curve = replace(curve, label=label or f"{kind}-mode{curve.mode}{at}")
     comment = (f"synthetic {kind} curve of {file or 'the paper set-up'} ({system.convention} "
                f"convention), mode {curve.mode}, relative noise {noise:g}, seed {seed}")
     write_csv(out, curve, amplitude_unit=amplitude_unit, comment=comment)

@@ -2,13 +2,14 @@
 
 q(t) = Q0 + sum_{h=1..H} (Qc_h cos h theta + Qs_h sin h theta), theta = Omega t.  The
 inertia and damping terms are balanced analytically; f_int(q(t), U(t)) is sampled at
-``samples`` points of a period and projected back (AFT), its Jacobian from K_T at the
-same points.  Newton's method with voltage continuation solves the balance.
+``samples`` points of a period and projected back (AFT), its Jacobian from the element
+tangents at the same points, assembled as a band (:mod:`~piezobeam.fem.balance`).
+Newton's method with voltage continuation solves the balance.
 
 With ``time_step`` set, every harmonic's frequency h Omega in the inertia and damping
-terms is replaced by (2/dt) tan(h Omega dt / 2): the balance then describes the periodic
-orbit of the Newmark average-acceleration scheme with that step (on ``samples`` = steps
-per period), which is how :func:`~piezobeam.fem.response.fe_response` starts the time
+terms is replaced by (2/dt) tan(h Omega dt / 2): the balance then describes (up to the
+harmonics kept) the periodic orbit of the Newmark average-acceleration scheme with that
+step, which is how :func:`~piezobeam.fem.response.fe_response` starts the time
 integration next to the orbit it converges to.
 """
 
@@ -19,6 +20,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import PiezobeamError
+from .balance import Balance
 from .linear import harmonic_response
 from .model import FEModel
 
@@ -126,11 +128,11 @@ def harmonic_balance(model: FEModel, omega: float, voltage: float, harmonics: in
     samples = samples or max(32, 8 * harmonics)
     if samples <= 2 * harmonics:
         raise PiezobeamError(f"{samples} samples cannot resolve {harmonics} harmonics")
-    balance = _Balance(model, omega, harmonics, samples, time_step)
+    balance = Balance(model, omega, harmonics, samples, time_step)
     if start is not None and start.harmonics == harmonics and start.success:
         X, u = start.coefficients.copy(), start.voltage
     else:
-        X, u = balance.linear_guess(voltage), voltage
+        X, u = _linear_guess(model, balance, voltage), voltage
     X, u, ok, iterations = _continue(balance, X, u, voltage, tol, max_iterations)
     if not ok and u == voltage:
         X, u, ok, more = _continue(balance, np.zeros_like(X), 0.0, voltage, tol, max_iterations)
@@ -165,70 +167,9 @@ def _continue(balance, X, u, voltage, tol, max_iterations, budget: int = 150):
     return X, u, False, total
 
 
-class _Balance:
-    """Residual and Jacobian of the balance (unknowns X, shape (2H + 1, n))."""
-
-    def __init__(self, model: FEModel, omega: float, harmonics: int, samples: int, time_step):
-        self.model, self.H, self.n = model, harmonics, model.n
-        h = np.arange(1, harmonics + 1)
-        if time_step is None:
-            self.frequencies = h * omega
-        else:
-            self.frequencies = 2.0 / time_step * np.tan(0.5 * h * omega * time_step)
-        theta = 2 * np.pi * np.arange(samples) / samples
-        cols = [np.ones(samples)]
-        for k in h:
-            cols += [np.cos(k * theta), np.sin(k * theta)]
-        self.E = np.stack(cols, axis=1)  # (N, 2H + 1)
-        weights = np.full(2 * harmonics + 1, 2.0 / samples)
-        weights[0] = 1.0 / samples
-        self.P = self.E * weights  # projection: X_hat = P^T f(t)
-        self.cos_theta = np.cos(theta)
-        self.M, self.D = model.mass.toarray(), model.damping.toarray()
-        self.L = self._linear_block()
-
-    def _linear_block(self) -> np.ndarray:
-        m = 2 * self.H + 1
-        L = np.zeros((m, self.n, m, self.n))
-        for k, w in enumerate(self.frequencies, start=1):
-            c, s = 2 * k - 1, 2 * k
-            L[c, :, c, :] = L[s, :, s, :] = -w * w * self.M
-            L[c, :, s, :] = w * self.D
-            L[s, :, c, :] = -w * self.D
-        return L.reshape(m * self.n, m * self.n)
-
-    def linear_guess(self, voltage: float) -> np.ndarray:
-        X = np.zeros((2 * self.H + 1, self.n))
-        w = self.frequencies[0]
-        Q = voltage * _warped_harmonic(self.model, w)
-        X[1], X[2] = Q.real, -Q.imag
-        return X
-
-    def residual_jacobian(self, X: np.ndarray, voltage: float):
-        q = self.E @ X  # (N, n)
-        U = voltage * self.cos_theta
-        f = self.model.internal_force(q, U)
-        R = self.L @ X.ravel() + (self.P.T @ f).ravel()
-        Kt = self.model.tangent_dense(q, U)  # (N, n, n)
-        J = np.einsum("ka,kb,kij->aibj", self.P, self.E, Kt).reshape(self.L.shape)
-        return R, J + self.L
-
-    def newton(self, X: np.ndarray, voltage: float, tol: float, max_iterations: int):
-        for k in range(1, max_iterations + 1):
-            R, J = self.residual_jacobian(X, voltage)
-            try:
-                dX = np.linalg.solve(J, -R)
-            except np.linalg.LinAlgError:
-                return X, False, k
-            X = X + dX.reshape(X.shape)
-            size, scale = np.max(np.abs(dX)), np.max(np.abs(X))
-            if not np.isfinite(size):
-                return X, False, k
-            if size <= tol * scale or size == 0.0:
-                return X, True, k
-        return X, False, max_iterations
-
-
-def _warped_harmonic(model: FEModel, w: float) -> np.ndarray:
-    """Linear complex DOF amplitudes per volt with inertia/damping at frequency w."""
-    return harmonic_response(model, w)
+def _linear_guess(model: FEModel, balance: Balance, voltage: float) -> np.ndarray:
+    """The linear response (inertia and damping at the balance's first frequency)."""
+    X = np.zeros((balance.m, model.n))
+    Q = voltage * harmonic_response(model, balance.frequencies[0])
+    X[1], X[2] = Q.real, -Q.imag
+    return X

@@ -148,10 +148,12 @@ class FEModel:
 
     @cached_property
     def mass_band(self) -> np.ndarray:
+        """M in the band storage of :meth:`Assembler.band`, shape (10, n)."""
         return self.assembler.band(self._element_mass)
 
     @cached_property
     def damping_band(self) -> np.ndarray:
+        """D in band storage, shape (10, n)."""
         d = self.system.damping
         return self.assembler.band(d.alpha * self._element_mass + d.beta * self._element_stiffness)
 
@@ -199,17 +201,46 @@ class FEModel:
             Voltage, V.
         """
         WB, _ = self._weighted
+        q = np.asarray(q, dtype=float)
+        if q.ndim == 1 and np.ndim(U) == 0:  # one state: the time integrator's hot path
+            moment = self._moment_1d(q, float(U))
+            return self.assembler.vector(np.einsum("egi,eg->ei", WB, moment))
         moment = self.moment(q, U)
         return self.assembler.vector(np.einsum("egi,...eg->...ei", WB, moment))
+
+    def _moment_1d(self, q: np.ndarray, U: float) -> np.ndarray:
+        B, _ = self._quadrature
+        kappa = np.einsum("egi,ei->eg", B, self.assembler.gather(q))
+        c = self._coefficients_1d(U)
+        out = c[-1] * kappa
+        for n in range(len(c) - 2, 0, -1):
+            out += c[n]
+            out *= kappa
+        out += c[0]
+        return out
+
+    def _coefficients_1d(self, U: float) -> np.ndarray:
+        """c[n, e, 1] for one voltage, cached for repeated calls at the same U."""
+        cache = self.__dict__.setdefault("_coefficient_cache", {})
+        c = cache.get(U)
+        if c is None:
+            if len(cache) > 4:
+                cache.clear()
+            c = cache[U] = np.ascontiguousarray(self._coefficients(U).T[:, :, None])
+        return c
 
     def _slope(self, q, U) -> np.ndarray:
         """dM/dkappa at the Gauss points, shape (..., ne, ng)."""
         c = self._coefficients(U)
         return _horner(c[..., 1:] * np.arange(1, c.shape[-1]), self.curvature(q))
 
-    def _element_tangent(self, q, U) -> np.ndarray:
+    def element_tangents(self, q, U) -> np.ndarray:
+        """Element tangents int B_i B_j dM/dkappa dx, shape (..., n_elements, 16) (row-major 4 x 4)."""
         _, WBB = self._weighted
-        return np.einsum("egk,eg->ek", WBB, self._slope(q, U)).reshape(-1, 4, 4)
+        return np.einsum("egk,...eg->...ek", WBB, self._slope(q, U))
+
+    def _element_tangent(self, q, U) -> np.ndarray:
+        return self.element_tangents(q, U).reshape(-1, 4, 4)
 
     def tangent(self, q, U) -> sp.csr_matrix:
         """K_T = d f_int / dq = int B^T (dM/dkappa) B dx, shape (n, n), for one state q (n,)."""
@@ -220,9 +251,8 @@ class FEModel:
         return self.assembler.band(self._element_tangent(q, U))
 
     def tangent_dense(self, q, U) -> np.ndarray:
-        """K_T for a batch of states, shape (..., n, n) (for harmonic balance)."""
-        _, WBB = self._weighted
-        ke = np.einsum("egk,...eg->...ek", WBB, self._slope(q, U))
+        """K_T for a batch of states q (..., n) as dense arrays, shape (..., n, n) (small models)."""
+        ke = self.element_tangents(q, U)
         lead = ke.shape[:-2]
         out = np.zeros(lead + (self.n, self.n))
         rows, cols, entries = self.assembler._rows, self.assembler._cols, self.assembler._entries

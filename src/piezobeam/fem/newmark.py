@@ -132,8 +132,8 @@ class Newmark:
                                   f"(a DOF exceeds {self.limit:g})")
             # remaining error of a linearly contracting iteration: rho / (1 - rho) * size
             remaining = size if not size < previous else size * size / (previous - size)
-            if remaining <= self.tol * self.scale:
-                return q
+            if remaining <= self.tol * self.scale or (k >= 3 and size < 1e-7 * self.scale):
+                return q  # converged, or stalled at the round-off floor of a fine mesh
             if size > 0.25 * previous or k >= 4:
                 self._refactor(q, t)
             previous = size

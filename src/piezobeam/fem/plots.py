@@ -66,6 +66,10 @@ def plot_comparison(comparison, ax=None):
     ax = _axes(ax)
     ax.plot(comparison.voltages, 1e3 * comparison.ritz, "-", label=comparison.ritz_label)
     ax.plot(comparison.voltages, 1e3 * comparison.fe, "--o", ms=3, label=comparison.fe_label)
+    failed = np.isnan(comparison.fe) & np.isfinite(comparison.ritz)
+    if failed.any():
+        ax.plot(comparison.voltages[failed], np.zeros(failed.sum()), "x", color="C3",
+                label="FE: no steady state (see the responses' messages)")
     ax.set_xlabel("voltage amplitude U0 (V)")
     ax.set_ylabel("amplitude (mm)")
     worst = comparison.max_relative_difference

@@ -98,7 +98,7 @@ class FEResponse:
 def fe_response(system_or_model: PiezoBeam | FEModel, frequency: float | None, voltage: float,
                 point: float | None = None, *, elements: int | None = None, periods: int = 200,
                 steps_per_period: int = 200, richardson: bool = True, tol: float = 1e-4,
-                settle_periods: int = 3, min_periods: int = 5, harmonics: int = 3,
+                settle_periods: int = 3, min_periods: int = 5, harmonics: int = 7,
                 start: str | FEHarmonicBalance = "hb") -> FEResponse:
     """Steady-state response of the non-linear FE model to U = voltage cos(2 pi f t).
 

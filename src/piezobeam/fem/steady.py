@@ -10,6 +10,7 @@ steady state; the run has *settled* once that estimate stays below ``tol`` for
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -87,6 +88,8 @@ class Run:
         self.last = None
 
     def _U(self, t):
+        if np.ndim(t) == 0:
+            return self.voltage * math.cos(self.omega * t)
         return self.voltage * np.cos(self.omega * t)
 
     def _force(self, q, t):

@@ -210,8 +210,8 @@ def _unit_factor(unit, quantity, column, source, line) -> float:
     try:
         return float(ureg.Quantity(1.0, unit).to(target).magnitude)
     except pint.errors.DimensionalityError:
-        raise DataError(f"{source}:{line}: column {column!r}: unit {unit!r} is not a "
-                        f"{quantity} unit (expected something convertible to {target})") from None
+        raise DataError(f"{source}:{line}: column {column!r}: unit {unit!r} cannot express "
+                        f"{quantity} (expected something convertible to {target})") from None
     except Exception:  # pint raises several types for unparsable units
         raise DataError(f"{source}:{line}: column {column!r}: unknown unit {unit!r}") from None
 

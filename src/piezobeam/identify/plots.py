@@ -40,7 +40,9 @@ def plot_validation(v, ax=None):
     ax.plot(x, v.prediction * _MM, ".", color="C3", ms=4, label="model at data")
     ax.set_xlabel(label)
     ax.set_ylabel(f"amplitude at x = {np.median(c.point) * _MM:.0f} mm (mm)")
-    ax.set_title(f"{c.name}, mode {v.mode}", fontsize="medium")
+    where = {"amplitude": f" at {np.median(c.frequency_hz):.5g} Hz",
+             "sweep": f" at {np.median(c.voltage):.4g} V"}.get(c.kind, "")
+    ax.set_title(f"{c.name}, mode {v.mode}{where}", fontsize="medium")
     ax.set_ylim(bottom=0)
     ax.legend(fontsize="small", loc="best")
     return ax

@@ -77,12 +77,14 @@ def output_shape(model: ReducedModel, point) -> tuple[np.ndarray, float | None]:
 
 def excitation(frequency_hz, voltage) -> tuple[np.ndarray, np.ndarray]:
     """Broadcast and check frequencies (Hz, > 0) and voltage amplitudes (V, >= 0)."""
-    f = np.asarray(frequency_hz, dtype=float)
-    u = np.asarray(voltage, dtype=float)
-    if not np.all(np.isfinite(f)) or np.any(f <= 0):
-        raise PiezobeamError(f"excitation frequencies must be finite and positive, got {_show(f)}")
-    if not np.all(np.isfinite(u)) or np.any(u < 0):
-        raise PiezobeamError(f"voltage amplitudes must be finite and non-negative, got {_show(u)}")
+    f = _numbers(frequency_hz, "frequency_hz")
+    u = _numbers(voltage, "voltage")
+    bad_f = ~np.isfinite(f) | (f <= 0)
+    if np.any(bad_f):
+        raise PiezobeamError(f"excitation frequencies must be finite and positive, got {_show(f[bad_f])}")
+    bad_u = ~np.isfinite(u) | (u < 0)
+    if np.any(bad_u):
+        raise PiezobeamError(f"voltage amplitudes must be finite and non-negative, got {_show(u[bad_u])}")
     try:
         f, u = np.broadcast_arrays(f, u)
     except ValueError:
@@ -93,9 +95,15 @@ def excitation(frequency_hz, voltage) -> tuple[np.ndarray, np.ndarray]:
     return f, u
 
 
-def _show(a: np.ndarray) -> str:
-    bad = a[~np.isfinite(a) | (a < 0)] if a.size else a
-    return np.array2string(bad.ravel()[:5] if bad.size else a.ravel()[:5], precision=4)
+def _numbers(value, name: str) -> np.ndarray:
+    try:
+        return np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise PiezobeamError(f"{name} must be numbers, got {value!r}") from None
+
+
+def _show(bad: np.ndarray) -> str:
+    return np.array2string(bad.ravel()[:5], precision=4)
 
 
 def steps_per_period(coef: Coefficients, omega, voltage_max: float,

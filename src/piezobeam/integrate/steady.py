@@ -162,13 +162,16 @@ def _trig_table(n_steps: int) -> np.ndarray:
 def _run(coef, phi, u0, omega, n_steps, max_periods, window, tol, atol, cap, spectrum_periods,
          s: _State, progress) -> None:
     trig = _trig_table(n_steps)
+    args = coef.kernel_args()
     chunk = max_periods if progress is None else max(1, math.ceil(max_periods / _CHUNKS))
     limit = 0
     total = max_periods + spectrum_periods - 1
+    # scalars cast so that the compiled signature never changes (one cached specialisation)
+    fixed = (int(n_steps), int(max_periods), int(window + 1), int(window), float(tol), float(atol),
+             float(cap), int(spectrum_periods - 1), trig)
     while np.any(s.status < 0):
         limit = min(limit + chunk, total)
-        kern.advance_steady(coef.kernel_args(), phi, u0, omega, n_steps, limit, max_periods,
-                            window + 1, window, tol, atol, cap, spectrum_periods - 1, trig,
+        kern.advance_steady(args, phi, u0, omega, fixed[0], int(limit), *fixed[1:],
                             s.y, s.periods, s.status, s.extra, s.rel, s.ring, s.wring,
                             s.last_state, s.history)
         if progress is not None:

@@ -80,6 +80,10 @@ def sweep(model: ReducedModel, point, voltage: float, f_start: float, f_stop: fl
     """
     phi, x = output_shape(model, point)
     lo, hi = _frequency_range(f_start, f_stop)
+    try:
+        voltage = float(voltage)
+    except (TypeError, ValueError):
+        raise PiezobeamError(f"the voltage amplitude must be one number, got {voltage!r}") from None
     if not (math.isfinite(voltage) and voltage >= 0):
         raise PiezobeamError(f"the voltage amplitude must be finite and non-negative, got {voltage!r}")
     coef = pack(model)
@@ -116,7 +120,7 @@ def default_rate(coef: Coefficients, f_lo: float, f_hi: float) -> float:
 
 def _frequency_range(f_start, f_stop) -> tuple[float, float]:
     for name, f in (("f_start", f_start), ("f_stop", f_stop)):
-        if not (math.isfinite(f) and f > 0):
+        if not (isinstance(f, (int, float, np.number)) and math.isfinite(f) and f > 0):
             raise PiezobeamError(f"{name} must be a finite positive frequency, got {f!r}")
     if f_start == f_stop:
         raise PiezobeamError(f"the sweep range is empty (f_start = f_stop = {f_start:g} Hz)")
@@ -148,10 +152,11 @@ def _integrate(coef, phi, voltage, lo, hi, r, cycles, n_steps, cap, starts, y, p
     status = np.where(starts.success, kern.RUNNING, kern.NONFINITE).astype(np.int64)
     freq, amp, peak = (np.full((2, cycles), np.nan) for _ in range(3))
     chunk = cycles if progress is None else max(1, math.ceil(cycles / _CHUNKS))
+    args = coef.kernel_args()
     limit = 0
     while limit < cycles and np.any(status == kern.RUNNING):
         limit = min(limit + chunk, cycles)
-        kern.advance_sweep(coef.kernel_args(), phi, u0, f0, rates, n_steps, limit, cap, y, done,
+        kern.advance_sweep(args, phi, u0, f0, rates, int(n_steps), int(limit), float(cap), y, done,
                            status, freq, amp, peak)
         if progress is not None:
             progress(limit, cycles)

@@ -20,11 +20,17 @@ j is the interior node where both frames' U are best conditioned.  The determina
 D(omega) = det [[U_L, -U_R], [V_L, V_R]] at a fixed node vanishes exactly at the natural
 frequencies, is continuous in omega and has no poles: the root polisher works on it.
 
-Units: global states are scaled (theta by L_ref, forces by L_ref^3 / EI_ref); member m
-works in xi = x / L_m with EI = L = 1, state_local = C_m state_global,
-C_m = diag(1, l_m, l_m^3 / e_m, l_m^2 / e_m), l_m = L_m / L_ref, e_m = EI_m / EI_ref.
-Members must have nu < 4 (no clamped-clamped eigenvalue, J0 = 0), which the caller
-guarantees by subdividing.
+A member is the beam between two neighbouring nodes; it may contain several uniform
+pieces (segment joints need not be nodes), and its transfer matrix is the product of
+theirs.  Its clamped-end blocks follow from the transfer matrix [[A, B], [C, D]]:
+K_LL = B^-1 A and K_RR = D B^-1.  Nodes are spread evenly so that no member is short
+(a short member has a badly conditioned K) and none is longer than nu_eff = pi, nu_eff
+computed with the member's largest (rho_A / EI)^(1/4): a member's lowest clamped-clamped
+eigenvalue then lies above omega (Rayleigh), so J0 = 0 and B is invertible.
+
+Units: global states are scaled (theta by L_ref, forces by L_ref^3 / EI_ref); a piece
+works in xi = x / L_p with EI = L = 1, state_local = C_p state_global,
+C_p = diag(1, l_p, l_p^3 / e_p, l_p^2 / e_p), l_p = L_p / L_ref, e_p = EI_p / EI_ref.
 """
 
 from __future__ import annotations
@@ -34,7 +40,7 @@ import math
 import numpy as np
 from numba import njit
 
-__all__ = ["count_and_determinant", "node_states", "BC_CODES"]
+__all__ = ["count_and_determinant", "piece_displacements", "BC_CODES"]
 
 _TERMS = 12  # (4^4)^12 / 48! < 1e-32
 _INV_FACT = np.array([[1.0 / math.factorial(4 * k + j) for k in range(_TERMS)] for j in range(4)])
@@ -54,11 +60,8 @@ def _krylov(nu):
 
 
 @njit(cache=True)
-def _member(nu, ell, e, T):
-    """Fill T with the global-scaled transfer matrix (left state -> right state, g = -f_L).
-
-    Returns the scaled clamped-end blocks (k11, k12, k22) of the member matrix.
-    """
+def _piece(nu, ell, e, T):
+    """Fill T with a uniform piece's global-scaled transfer matrix (left (d, g = -f_L) -> right (d, f_R))."""
     g1, g2, g3, g4 = _krylov(nu)
     t = nu**4
     T[0, 0], T[0, 1], T[0, 2], T[0, 3] = g1, g2, -g4, g3
@@ -79,11 +82,53 @@ def _member(nu, ell, e, T):
     T[3, 0] /= c3
     T[3, 1] *= c1 / c3
     T[3, 2] *= c2 / c3
-    det = g3 * g3 - g2 * g4
-    k11 = (g1 * g2 - t * g3 * g4) / det * e / ell**3
-    k12 = (g2 * g2 - g1 * g3) / det * e / ell**2
-    k22 = (g2 * g3 - g1 * g4) / det * e / ell
-    return k11, k12, k22
+
+
+@njit(cache=True)
+def _matmul(A, B, out):
+    """out = A @ B for 4 x 4 A and 4 x k B (out must not alias A or B)."""
+    for i in range(4):
+        for j in range(B.shape[1]):
+            out[i, j] = A[i, 0] * B[0, j] + A[i, 1] * B[1, j] + A[i, 2] * B[2, j] + A[i, 3] * B[3, j]
+
+
+@njit(cache=True)
+def _member(first, stop, sw, lam, ell, e, tf, tb, kl, kr, P, W):
+    """Transfer matrices of the member made of pieces first..stop-1, and its end blocks.
+
+    tf = T_k ... T_1 (forward), tb = S (T_1 ... T_k) S with S = diag(1, -1, 1, -1)
+    (backward: right part's state (d, g) at the right node -> at the left node);
+    kl, kr = (K11, K12, K22) of K_LL = B^-1 A and K_RR = D B^-1.
+
+    Returns J0, the member's clamped-clamped eigenvalues below omega: det B (positive at
+    omega = 0) changes sign at each, and the mesh keeps every member below the second.
+    """
+    tf[:, :] = 0.0
+    W[:, :] = 0.0
+    for i in range(4):
+        tf[i, i] = 1.0
+        W[i, i] = 1.0
+    for p in range(first, stop):
+        _piece(sw * lam[p], ell[p], e[p], P)
+        _matmul(P, tf, tb)
+        tf[:, :] = tb
+        _matmul(W, P, tb)
+        W[:, :] = tb
+    for i in range(4):
+        for j in range(4):
+            tb[i, j] = W[i, j] * (1.0 if (i + j) % 2 == 0 else -1.0)
+    a00, a01, a10, a11 = tf[0, 0], tf[0, 1], tf[1, 0], tf[1, 1]
+    b00, b01, b10, b11 = tf[0, 2], tf[0, 3], tf[1, 2], tf[1, 3]
+    d00, d01, d10, d11 = tf[2, 2], tf[2, 3], tf[3, 2], tf[3, 3]
+    det = b00 * b11 - b01 * b10
+    i00, i01, i10, i11 = b11 / det, -b01 / det, -b10 / det, b00 / det
+    kl[0] = i00 * a00 + i01 * a10
+    kl[1] = 0.5 * (i00 * a01 + i01 * a11 + i10 * a00 + i11 * a10)
+    kl[2] = i10 * a01 + i11 * a11
+    kr[0] = d00 * i00 + d01 * i10
+    kr[1] = 0.5 * (d00 * i01 + d01 * i11 + d10 * i00 + d11 * i10)
+    kr[2] = d10 * i01 + d11 * i11
+    return 1 if det < 0.0 else 0
 
 
 @njit(cache=True)
@@ -102,17 +147,6 @@ def _support(code, Y):
     else:              # sliding: theta = 0, g_w = 0
         Y[0, 0] = 1.0
         Y[3, 1] = 1.0
-
-
-@njit(cache=True)
-def _apply(T, Y, out, sign):
-    """out = S T S Y with S = diag(1, sign, 1, sign) (sign = -1: the inverse transfer)."""
-    for c in range(2):
-        y0, y1, y2, y3 = Y[0, c], sign * Y[1, c], Y[2, c], sign * Y[3, c]
-        out[0, c] = T[0, 0] * y0 + T[0, 1] * y1 + T[0, 2] * y2 + T[0, 3] * y3
-        out[1, c] = sign * (T[1, 0] * y0 + T[1, 1] * y1 + T[1, 2] * y2 + T[1, 3] * y3)
-        out[2, c] = T[2, 0] * y0 + T[2, 1] * y1 + T[2, 2] * y2 + T[2, 3] * y3
-        out[3, c] = sign * (T[3, 0] * y0 + T[3, 1] * y1 + T[3, 2] * y2 + T[3, 3] * y3)
 
 
 @njit(cache=True)
@@ -162,30 +196,35 @@ def _pivot_negatives(Y, k11, k12, k22):
 
 
 @njit(cache=True)
-def _sweeps(omega, lam, ell, e, left, right, frames, rfac, negl, negr, T, k):
-    """Forward and backward frames at every node for one omega (fills the arrays).
+def _sweeps(omega, lam, ell, e, starts, left, right, ws):
+    """Forward and backward frames at every node for one omega (fills the workspace).
 
-    T (m, 4, 4) and k (m, 3) are work arrays for the members' transfer matrices and blocks.
+    Returns J0, the sum of the members' clamped-clamped eigenvalues below omega.
     """
-    m = lam.size
+    frames, rfac, negl, negr, tf, tb, kl, kr, P, W = ws
+    m = starts.size - 1
     sw = math.sqrt(omega)
+    j0 = 0
+    for i in range(m):
+        j0 += _member(starts[i], starts[i + 1], sw, lam, ell, e, tf[i], tb[i], kl[i], kr[i], P, W)
     _support(left, frames[0, 0])
     for i in range(m):
-        k[i, 0], k[i, 1], k[i, 2] = _member(sw * lam[i], ell[i], e[i], T[i])
-        negl[i] = _pivot_negatives(frames[0, i], k[i, 0], k[i, 1], k[i, 2])
-        _apply(T[i], frames[0, i], frames[0, i + 1], 1.0)
+        negl[i] = _pivot_negatives(frames[0, i], kl[i, 0], kl[i, 1], kl[i, 2])
+        _matmul(tf[i], frames[0, i], frames[0, i + 1])
         _orthonormalise(frames[0, i + 1], rfac[0, i])
     _support(right, frames[1, m])
     for i in range(m - 1, -1, -1):
-        negr[i + 1] = _pivot_negatives(frames[1, i + 1], k[i, 0], -k[i, 1], k[i, 2])
-        _apply(T[i], frames[1, i + 1], frames[1, i], -1.0)
+        negr[i + 1] = _pivot_negatives(frames[1, i + 1], kr[i, 0], kr[i, 1], kr[i, 2])
+        _matmul(tb[i], frames[1, i + 1], frames[1, i])
         _orthonormalise(frames[1, i], rfac[1, i])
+    return j0
 
 
 @njit(cache=True)
 def _workspace(m):
     return (np.empty((2, m + 1, 4, 2)), np.empty((2, m, 2, 2)), np.zeros(m + 1, dtype=np.int64),
-            np.zeros(m + 1, dtype=np.int64), np.empty((m, 4, 4)), np.empty((m, 3)))
+            np.zeros(m + 1, dtype=np.int64), np.empty((m, 4, 4)), np.empty((m, 4, 4)),
+            np.empty((m, 3)), np.empty((m, 3)), np.empty((4, 4)), np.empty((4, 4)))
 
 
 @njit(cache=True)
@@ -262,16 +301,18 @@ def _det4(A):
 
 
 @njit(cache=True)
-def count_and_determinant(omega, lam, ell, e, left, right, nodes, counts, dets, used):
-    """N(omega) (Wittrick-Williams, J0 = 0) and D(omega) at the given nodes (-1: best node).
+def count_and_determinant(omega, lam, ell, e, starts, left, right, nodes, counts, dets, used):
+    """N(omega) = J0 + s{K} (Wittrick-Williams) and D(omega) at the given nodes (-1: best node).
 
     Parameters
     ----------
     omega : ndarray, shape (n,)
-    lam : ndarray, shape (m,)
-        nu / sqrt(omega) of each member.
-    ell, e : ndarray, shape (m,)
-        L_m / L_ref and EI_m / EI_ref.
+    lam : ndarray, shape (p,)
+        nu / sqrt(omega) of each piece.
+    ell, e : ndarray, shape (p,)
+        L_p / L_ref and EI_p / EI_ref.
+    starts : ndarray of int, shape (m + 1,)
+        Member i consists of pieces starts[i] .. starts[i+1] - 1.
     left, right : int
         Support codes (BC_CODES).
     nodes : ndarray of int, shape (n,)
@@ -279,17 +320,18 @@ def count_and_determinant(omega, lam, ell, e, left, right, nodes, counts, dets, 
     counts, dets, used : ndarray, shape (n,)
         Outputs: N, D, the node used for D.
     """
-    m = lam.size
-    frames, rfac, negl, negr, T, kw = _workspace(m)
+    m = starts.size - 1
+    ws = _workspace(m)
+    frames, negl, negr = ws[0], ws[2], ws[3]
     A = np.empty((4, 4))
     for k in range(omega.size):
-        _sweeps(omega[k], lam, ell, e, left, right, frames, rfac, negl, negr, T, kw)
+        n = _sweeps(omega[k], lam, ell, e, starts, left, right, ws)
         j = _best_node(frames)
         zl = _impedance(frames[0, j])
         zr = _impedance(frames[1, j])
         a, d = zl[0] + zr[0], zl[3] + zr[3]
         b = 0.5 * (zl[1] + zl[2] + zr[1] + zr[2])
-        n = _negatives(a, b, d)
+        n += _negatives(a, b, d)
         for i in range(j):
             n += negl[i]
         for i in range(j + 1, m + 1):
@@ -302,40 +344,57 @@ def count_and_determinant(omega, lam, ell, e, left, right, nodes, counts, dets, 
 
 
 @njit(cache=True)
-def node_states(omega, lam, ell, e, left, right):
-    """Displacements (w, theta) at every node of the eigenfunction at a natural frequency.
+def piece_displacements(omega, lam, ell, e, starts, left, right):
+    """(w, theta L_ref) at every piece end of the eigenfunction at a natural frequency.
+
+    The left and right frames meet at the best node, where the null vector of
+    [[U_L, -U_R], [V_L, V_R]] gives the state; back-substitution through the R factors
+    carries it to every node, and the pieces' transfer matrices inside each member.
 
     Returns
     -------
-    ndarray, shape (m + 1, 2)
-        Unit-norm nodal vector; the left and right frames meet at the best node, and the
-        coefficients are carried outwards by back-substitution through the R factors.
+    ndarray, shape (p + 1, 2)
+        Scaled to unit norm at the nodes.
     """
-    m = lam.size
-    frames, rfac, negl, negr, T, kw = _workspace(m)
-    _sweeps(omega, lam, ell, e, left, right, frames, rfac, negl, negr, T, kw)
+    m = starts.size - 1
+    ws = _workspace(m)
+    frames, rfac = ws[0], ws[1]
+    _sweeps(omega, lam, ell, e, starts, left, right, ws)
     j = _best_node(frames)
     A = np.empty((4, 4))
     _match(frames, j, A)
     _, _, vt = np.linalg.svd(A)
     null = vt[3]
-    out = np.empty((m + 1, 2))
+    states = np.empty((m + 1, 4))
     c = null[:2].copy()
     for i in range(j, -1, -1):
         if i < j:
             R = rfac[0, i]
             c1 = c[1] / R[1, 1]
-            c0 = (c[0] - R[0, 1] * c1) / R[0, 0]
-            c[0], c[1] = c0, c1
-        out[i, 0] = frames[0, i, 0, 0] * c[0] + frames[0, i, 0, 1] * c[1]
-        out[i, 1] = frames[0, i, 1, 0] * c[0] + frames[0, i, 1, 1] * c[1]
+            c[0], c[1] = (c[0] - R[0, 1] * c1) / R[0, 0], c1
+        for r in range(4):
+            states[i, r] = frames[0, i, r, 0] * c[0] + frames[0, i, r, 1] * c[1]
     c = null[2:].copy()
     for i in range(j + 1, m + 1):
-        R = rfac[1, i - 1]
-        # backward sweep: T^-1 Y_(i) = Y_(i-1) R_(i-1)  =>  c_(i) = R_(i-1)^-1 c_(i-1)
+        R = rfac[1, i - 1]  # backward sweep: Tb Y_i = Y_(i-1) R_(i-1)
         c1 = c[1] / R[1, 1]
-        c0 = (c[0] - R[0, 1] * c1) / R[0, 0]
-        c[0], c[1] = c0, c1
-        out[i, 0] = frames[1, i, 0, 0] * c[0] + frames[1, i, 0, 1] * c[1]
-        out[i, 1] = frames[1, i, 1, 0] * c[0] + frames[1, i, 1, 1] * c[1]
-    return out / math.sqrt(np.sum(out**2))
+        c[0], c[1] = (c[0] - R[0, 1] * c1) / R[0, 0], c1
+        for r in range(4):
+            s = 1.0 if r < 2 else -1.0  # the right part's force is minus the left part's
+            states[i, r] = s * (frames[1, i, r, 0] * c[0] + frames[1, i, r, 1] * c[1])
+    states /= math.sqrt(np.sum(states[:, :2] ** 2))
+    out = np.empty((lam.size + 1, 2))
+    P = np.empty((4, 4))
+    s = np.empty((4, 1))
+    t = np.empty((4, 1))
+    sw = math.sqrt(omega)
+    for i in range(m):
+        for r in range(4):
+            s[r, 0] = states[i, r]
+        for p in range(starts[i], starts[i + 1]):
+            out[p, 0], out[p, 1] = s[0, 0], s[1, 0]
+            _piece(sw * lam[p], ell[p], e[p], P)
+            _matmul(P, s, t)
+            s[:, :] = t
+    out[lam.size, 0], out[lam.size, 1] = states[m, 0], states[m, 1]
+    return out

@@ -1,23 +1,23 @@
-"""The segmented beam, its members, and the Wittrick-Williams count.
+"""The segmented beam, the node mesh of the dynamic stiffness model, the count.
 
-Nodes sit at the segment joints (and at extra cuts inside long segments); each carries
-(w, theta).  Continuity of w and w' is built into the nodal unknowns, continuity of
-moment EI w'' and shear (EI w'')' into the assembly (equilibrium at the node): the 12
-transition and boundary conditions of section 4.1 for any number of segments.  The
-global dynamic stiffness K(omega) is assembled from the exact member matrices of
-:mod:`.member`, and the number of natural frequencies below omega is (Wittrick &
-Williams)
+Nodes carry (w, theta).  Continuity of w and w' is built into the nodal unknowns,
+continuity of moment EI w'' and shear (EI w'')' into the assembly (equilibrium at the
+node) and into the transfer across segment joints inside a member: the 12 transition
+and boundary conditions of section 4.1 for any number of segments.  The global dynamic
+stiffness K(omega) is assembled from the exact member matrices, and the number of
+natural frequencies below omega is (Wittrick & Williams)
 
     N(omega) = J0(omega) + s{K(omega)},
 
-J0 the clamped-clamped member eigenvalues below omega, s{K} the negative eigenvalues of
-K, counted from the pivots of a block elimination (:mod:`._kernels`).
+J0 the members' clamped-clamped eigenvalues below omega, s{K} the negative eigenvalues
+of K, counted from the pivots of a block elimination (:mod:`._kernels`).
 
-Members are kept shorter than nu = lambda L = pi at the highest frequency of interest.
-Then J0 = 0 and each member matrix is free of poles; without the cut a long member
-puts a pole of K (its clamped-clamped frequency, near (n + 1/2) pi) exponentially close
-to each natural frequency near (n - 1/2) pi, and the count and determinant would drown in
-cancellation.
+The nodes are spread evenly, at most nu = pi apart at the highest frequency of
+interest (:meth:`SegmentedBeam.mesh`), independently of where the segment joints are:
+then J0 = 0 and no member matrix has a pole in the band.  A long member would put a pole
+of K (its clamped-clamped frequency, near (n + 1/2) pi) exponentially close to every
+natural frequency near (n - 1/2) pi, and a very short one would make K badly scaled;
+either would drown the count and the determinant in cancellation.
 """
 
 from __future__ import annotations
@@ -28,13 +28,12 @@ from functools import cached_property
 import numpy as np
 
 from ..errors import ConfigError
-from ._kernels import BC_CODES, count_and_determinant, node_states
+from ._kernels import BC_CODES, count_and_determinant, piece_displacements
 from .boundary import BoundaryCondition, boundary, rigid_motions
 
-__all__ = ["SegmentedBeam", "Evaluation", "NU_MAX"]
+__all__ = ["SegmentedBeam", "Mesh", "Evaluation", "NU_MAX"]
 
 NU_MAX = np.pi
-_NU_LIMIT = 4.0  # the kernels need nu below the first clamped-clamped eigenvalue 4.730
 
 
 @dataclass(frozen=True)
@@ -100,36 +99,91 @@ class SegmentedBeam:
         translation, rotation = rigid_motions(self.left, self.right)
         return int(translation) + int(rotation is not None)
 
-    @cached_property
-    def _kernel_args(self):
-        lref = self.span / self.n_members
-        lam = (self.rhoA / self.EI) ** 0.25 * self.lengths
-        return (np.ascontiguousarray(lam), self.lengths / lref, self.EI / self.EI.max(),
-                BC_CODES[self.left.name], BC_CODES[self.right.name])
-
     def wavenumbers(self, omega) -> np.ndarray:
-        """nu = lambda L of each member, shape (n, nseg) for omega of shape (n,)."""
+        """nu = lambda L of each segment, shape (n, nseg) for omega of shape (n,)."""
         omega = np.abs(np.asarray(omega, float)).reshape(-1, 1)
-        return np.sqrt(omega) * self._kernel_args[0]
+        return np.sqrt(omega) * (self.rhoA / self.EI) ** 0.25 * self.lengths
 
-    def refined(self, omega_max: float, nu_max: float = NU_MAX) -> "SegmentedBeam":
-        """The same beam with each segment cut into equal members of nu <= nu_max at omega_max.
+    def mesh(self, omega_max: float, nu_max: float = NU_MAX) -> "Mesh":
+        """Nodes for frequencies up to omega_max: members of nu <= nu_max, none very short.
 
-        At least two members, so that an interior node exists.
+        Every segment is cut into equal members of nu <= nu_max; a member shorter than
+        ``SHORT`` times the mean is then merged with its shorter neighbour into a member of
+        several pieces, provided the merged member stays below its second clamped-clamped
+        eigenvalue (checked with its smallest EI and largest rho_A, Rayleigh).
         """
-        nu = self.wavenumbers([omega_max])[0]
+        lam = (self.rhoA / self.EI) ** 0.25
+        nu = np.sqrt(max(omega_max, 0.0)) * lam * self.lengths
         pieces = np.maximum(1, np.ceil(nu / nu_max).astype(int))
         if pieces.sum() < 2:
-            pieces[0] = 2
-        if np.all(pieces == 1):
-            return self
-        x = np.concatenate([np.linspace(x0, x1, k + 1)[:-1] for x0, x1, k in
+            pieces[np.argmax(self.lengths)] = 2
+        x = np.concatenate([np.linspace(a, b, k + 1)[:-1] for a, b, k in
                             zip(self.x[:-1], self.x[1:], pieces)] + [self.x[-1:]])
-        return SegmentedBeam.build(x, np.repeat(self.EI, pieces), np.repeat(self.rhoA, pieces),
-                                   self.left, self.right)
+        segment = np.repeat(np.arange(self.n_members), pieces)
+        nodes = _merge_short(x, lam[segment], self.rhoA[segment], self.EI[segment], omega_max)
+        return Mesh(self, x, segment, nodes)
+
+    def count_below(self, omega) -> np.ndarray:
+        """Natural frequencies (rigid modes included) strictly below omega, shape of omega."""
+        omega = np.asarray(omega, float)
+        flat = omega.ravel()
+        out = np.zeros(flat.shape, dtype=np.int64)
+        pos = flat > 0
+        if np.any(pos):
+            out[pos] = self.mesh(float(flat[pos].max())).evaluate(flat[pos]).count
+        return out.reshape(omega.shape)
+
+
+@dataclass(frozen=True, eq=False)
+class Mesh:
+    """Nodes and pieces of the dynamic-stiffness model of a :class:`SegmentedBeam`.
+
+    Attributes
+    ----------
+    beam : SegmentedBeam
+    x : ndarray, shape (p + 1,)
+        Piece ends: every segment joint and every node, m.
+    segment : ndarray of int, shape (p,)
+        The segment each piece belongs to.
+    starts : ndarray of int, shape (m + 1,)
+        Indices into ``x`` of the nodes; member i is pieces starts[i] .. starts[i+1] - 1.
+    """
+
+    beam: SegmentedBeam
+    x: np.ndarray
+    segment: np.ndarray
+    starts: np.ndarray
+
+    @property
+    def n_members(self) -> int:
+        return self.starts.size - 1
+
+    @cached_property
+    def EI(self) -> np.ndarray:
+        return self.beam.EI[self.segment]
+
+    @cached_property
+    def rhoA(self) -> np.ndarray:
+        return self.beam.rhoA[self.segment]
+
+    @cached_property
+    def ell(self) -> np.ndarray:
+        """Piece lengths over the mean member length."""
+        return np.diff(self.x) * self.n_members / self.beam.span
+
+    @cached_property
+    def _args(self):
+        lam = (self.rhoA / self.EI) ** 0.25 * np.diff(self.x)
+        return (np.ascontiguousarray(lam), self.ell, self.EI / self.EI.max(), self.starts,
+                BC_CODES[self.beam.left.name], BC_CODES[self.beam.right.name])
+
+    def wavenumbers(self, omega) -> np.ndarray:
+        """nu = lambda L of each piece, shape (n, p) for omega of shape (n,)."""
+        omega = np.abs(np.asarray(omega, float)).reshape(-1, 1)
+        return np.sqrt(omega) * self._args[0]
 
     def evaluate(self, omega, nodes=None) -> Evaluation:
-        """N(omega) and D(omega) for omega > 0 (members must be short: see :meth:`refined`).
+        """N(omega) and D(omega) for omega > 0, up to the mesh's omega_max.
 
         Parameters
         ----------
@@ -139,38 +193,49 @@ class SegmentedBeam:
         """
         omega = np.ascontiguousarray(omega, dtype=float).ravel()
         n = omega.size
-        if n and np.sqrt(omega.max()) * self._kernel_args[0].max() > _NU_LIMIT:
-            raise ValueError("members too long for this frequency; use refined()")
         nodes = np.full(n, -1, np.int64) if nodes is None else np.ascontiguousarray(nodes, np.int64)
         counts, dets, used = np.empty(n, np.int64), np.empty(n), np.empty(n, np.int64)
-        count_and_determinant(omega, *self._kernel_args, nodes, counts, dets, used)
-        return Evaluation(counts, dets, used)  # + J0, which is 0 for members with nu < 4.73
+        count_and_determinant(omega, *self._args, nodes, counts, dets, used)
+        return Evaluation(counts, dets, used)  # + J0 = 0: members are shorter than nu = 4.73
 
-    def count_below(self, omega) -> np.ndarray:
-        """Natural frequencies (rigid modes included) strictly below omega, shape of omega."""
-        omega = np.asarray(omega, float)
-        flat = omega.ravel()
-        out = np.zeros(flat.shape, dtype=np.int64)
-        pos = flat > 0
-        if np.any(pos):
-            beam = self.refined(float(flat[pos].max()))
-            out[pos] = beam.evaluate(flat[pos]).count
-        return out.reshape(omega.shape)
+    def piece_ends(self, omega) -> np.ndarray:
+        """Member-local end data (w0, w_xi(0), w1, w_xi(1)) of each piece, shape (k, p, 4).
 
-    def nodal_vectors(self, omega) -> np.ndarray:
-        """Unit nodal vectors (w_j, theta_j * L_ref) of the eigenfunctions, shape (k, nseg + 1, 2)."""
-        return np.array([node_states(float(w), *self._kernel_args) for w in np.atleast_1d(omega)])
-
-    def member_ends(self, nodal) -> np.ndarray:
-        """Member end data (w0, w_xi(0), w1, w_xi(1)) from nodal vectors (k, nseg + 1, 2).
-
-        Returns
-        -------
-        ndarray, shape (k, nseg, 4)
+        For the eigenfunctions at the natural frequencies ``omega`` (shape (k,)).
         """
-        w, theta = nodal[..., 0], nodal[..., 1]
-        ell = self._kernel_args[1]
-        return np.stack([w[:, :-1], theta[:, :-1] * ell, w[:, 1:], theta[:, 1:] * ell], axis=-1)
+        d = np.array([piece_displacements(float(w), *self._args) for w in np.atleast_1d(omega)])
+        w, theta = d[..., 0], d[..., 1]
+        return np.stack([w[:, :-1], theta[:, :-1] * self.ell, w[:, 1:], theta[:, 1:] * self.ell], axis=-1)
+
+
+SHORT = 0.05
+_NU_SECOND = 7.5  # below the second clamped-clamped eigenvalue 7.853
+
+
+def _merge_short(x, lam, rhoA, EI, omega_max) -> np.ndarray:
+    """Indices into x of the nodes kept after merging short members (see SegmentedBeam.mesh)."""
+    keep = list(range(x.size))
+    ref = (x[-1] - x[0]) / (x.size - 1)
+    root = np.sqrt(max(omega_max, 0.0))
+    while len(keep) > 3:
+        lengths = np.diff(x[keep])
+        order = np.argsort(lengths)
+        merged = False
+        for i in order:
+            if lengths[i] >= SHORT * ref:
+                break
+            candidates = [j for j in (i - 1, i + 1) if 0 <= j < lengths.size]
+            j = min(candidates, key=lambda c: lengths[c])
+            a, b = min(i, j), max(i, j)
+            span = slice(keep[a], keep[b + 1])
+            bound = (x[keep[b + 1]] - x[keep[a]]) * root * (rhoA[span].max() / EI[span].min()) ** 0.25
+            if bound < _NU_SECOND:
+                del keep[b]  # the node between members a and b
+                merged = True
+                break
+        if not merged:
+            break
+    return np.array(keep, dtype=np.int64)
 
 
 def _as_vector(a, name: str) -> np.ndarray:

@@ -108,9 +108,7 @@ class ModalResult:
 
         The Wittrick-Williams count J0 + s{K(omega)}; ``omega`` may be an array.
         """
-        from .solve import count_below
-
-        return count_below(self._beam, omega)
+        return self._beam.count_below(omega)
 
     def plot(self, ax=None, points: int = 601, normalise: bool = True):
         """Draw the mode shapes with the patch regions shaded.

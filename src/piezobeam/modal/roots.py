@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .assembly import SegmentedBeam
+from .assembly import Mesh, SegmentedBeam
 
 __all__ = ["Roots", "natural_frequencies", "RTOL"]
 
@@ -30,7 +30,7 @@ class Roots:
     omega: np.ndarray
     converged: np.ndarray
     evaluations: int
-    beam: SegmentedBeam
+    mesh: Mesh
 
 
 def _upper_guess(beam: SegmentedBeam, n: int) -> float:
@@ -42,19 +42,19 @@ def _upper_guess(beam: SegmentedBeam, n: int) -> float:
 
 
 def _grid(beam: SegmentedBeam, n: int):
-    """A refined beam and frequencies (uniform in sqrt(omega)) whose last count reaches n.
+    """A mesh and frequencies (uniform in sqrt(omega)) whose last count reaches n.
 
     Returns
     -------
-    work : SegmentedBeam
-        ``beam`` cut into members of nu <= pi at the top of the grid.
+    work : Mesh
+        Members of nu <= pi at the top of the grid.
     grid, counts : ndarray, shape (3 n + 8,)
     evaluations : int
     """
     hi = _upper_guess(beam, n)
     evaluations = 0
     while True:
-        work = beam.refined(hi)
+        work = beam.mesh(hi)
         s = np.linspace(0.0, np.sqrt(hi), 3 * n + 9)[1:]
         counts = work.evaluate(s * s).count
         evaluations += 1
@@ -63,7 +63,7 @@ def _grid(beam: SegmentedBeam, n: int):
         hi *= 4.0
 
 
-def _separate(beam: SegmentedBeam, modes: np.ndarray, grid, counts):
+def _separate(beam: Mesh, modes: np.ndarray, grid, counts):
     """Brackets [a, b] with N(a) = k - 1 < k = N(b), a > 0, for each mode k in ``modes``."""
     idx = np.searchsorted(counts, modes, side="left")  # first grid point with N >= k
     b, nb = grid[idx], counts[idx]
@@ -86,7 +86,7 @@ def _separate(beam: SegmentedBeam, modes: np.ndarray, grid, counts):
     return a, b, evaluations
 
 
-def _polish(beam: SegmentedBeam, modes, a, b, rtol: float):
+def _polish(beam: Mesh, modes, a, b, rtol: float):
     """Illinois iteration on D inside single-mode brackets; returns (omega, converged, evals).
 
     D is taken at one node per mode (the best-conditioned one at the bracket's middle), so
@@ -147,11 +147,11 @@ def natural_frequencies(beam: SegmentedBeam, first: int, last: int, rtol: float 
     Returns
     -------
     Roots
-        With the refined beam (members of nu <= pi) the frequencies were found on.
+        With the mesh (members of nu <= pi) the frequencies were found on.
     """
     modes = np.arange(first, last + 1)
     if modes.size == 0:
-        return Roots(np.zeros(0), np.zeros(0, bool), 0, beam)
+        return Roots(np.zeros(0), np.zeros(0, bool), 0, beam.mesh(0.0))
     work, grid, counts, n_grid = _grid(beam, last)
     a, b, n_split = _separate(work, modes, grid, counts)
     omega, done, n_polish = _polish(work, modes, a, b, rtol)

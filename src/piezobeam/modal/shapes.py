@@ -7,7 +7,7 @@ written in a stable basis (see :mod:`.member`):
 * nu <  NU_SWITCH: Phi = c1 G1 + c2 G2 + c3 G3 + c4 G4 (Krylov functions, Cauchy data at xi = 0),
 
 with the coefficients fixed by the member's end displacements and slopes, taken from the
-null vector of the global dynamic stiffness at omega_k (:func:`._kernels.node_states`).  Rigid-body modes use the
+null vector of the global dynamic stiffness at omega_k (:func:`._kernels.piece_displacements`).  Rigid-body modes use the
 Krylov form with nu = 0 (G = 1, xi, xi^2/2, xi^3/6).
 
 Normalisation: int rho_A Phi_k^2 dx = 1 (Gauss-Legendre per member; every member spans
@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .assembly import SegmentedBeam
+from .assembly import Mesh
 from .boundary import rigid_motions
 from .member import NU_SWITCH, exponential_basis, krylov, krylov_basis
 
@@ -127,11 +127,11 @@ def _mass(table: ShapeTable, rhoA) -> np.ndarray:
     return np.einsum("kmq,mq->k", phi**2, weights)
 
 
-def _signs(table: ShapeTable, beam: SegmentedBeam) -> np.ndarray:
+def _signs(table: ShapeTable, mesh: Mesh) -> np.ndarray:
     """+-1 per mode by the right-end rule of the module docstring."""
-    end = beam.x[-1]
-    first, second = beam.right.nonzero
-    length = beam.x[-1] - beam.x[-2]
+    end = mesh.x[-1]
+    first, second = mesh.beam.right.nonzero
+    length = mesh.x[-1] - mesh.x[-2]
     kappa = np.maximum(table.nu[:, -1], np.pi) / length
     q1 = table.evaluate([end], first)[:, 0] / kappa**first
     q2 = table.evaluate([end], second)[:, 0] / kappa**second
@@ -140,31 +140,31 @@ def _signs(table: ShapeTable, beam: SegmentedBeam) -> np.ndarray:
     return np.where(chosen < 0, -1.0, 1.0)
 
 
-def _finish(table: ShapeTable, beam: SegmentedBeam) -> ShapeTable:
-    scale = _signs(table, beam) / np.sqrt(_mass(table, beam.rhoA))
+def _finish(table: ShapeTable, mesh: Mesh) -> ShapeTable:
+    scale = _signs(table, mesh) / np.sqrt(_mass(table, mesh.rhoA))
     return ShapeTable(table.x, table.nu, table.coefficients * scale[:, None, None])
 
 
-def elastic_shapes(beam: SegmentedBeam, omega) -> ShapeTable:
+def elastic_shapes(mesh: Mesh, omega) -> ShapeTable:
     """Mass-normalised, signed eigenfunctions at the natural frequencies omega (shape (k,))."""
     omega = np.asarray(omega, float)
-    nu = beam.wavenumbers(omega)
-    ends = beam.member_ends(beam.nodal_vectors(omega))
-    return _finish(ShapeTable(beam.x, nu, _member_coefficients(nu, ends)), beam)
+    nu = mesh.wavenumbers(omega)
+    ends = mesh.piece_ends(omega)
+    return _finish(ShapeTable(mesh.x, nu, _member_coefficients(nu, ends)), mesh)
 
 
-def rigid_shapes(beam: SegmentedBeam) -> ShapeTable:
-    """Mass-normalised rigid-body modes: translation first, then rotation (shape (r, M, 4))."""
-    translation, axis = rigid_motions(beam.left, beam.right)
-    lengths = np.diff(beam.x)
+def rigid_shapes(mesh: Mesh) -> ShapeTable:
+    """Mass-normalised rigid-body modes: translation first, then rotation (shape (r, p, 4))."""
+    translation, axis = rigid_motions(mesh.beam.left, mesh.beam.right)
+    lengths = np.diff(mesh.x)
     modes = []
     if translation:
         modes.append(np.stack([np.ones_like(lengths), 0 * lengths, 0 * lengths, 0 * lengths], -1))
     if axis is not None:
-        mass = beam.rhoA * lengths
-        centre = {"left": beam.x[0], "right": beam.x[-1],
-                  "centre": np.sum(mass * 0.5 * (beam.x[:-1] + beam.x[1:])) / mass.sum()}[axis]
-        modes.append(np.stack([beam.x[:-1] - centre, lengths, 0 * lengths, 0 * lengths], -1))
+        mass = mesh.rhoA * lengths
+        centre = {"left": mesh.x[0], "right": mesh.x[-1],
+                  "centre": np.sum(mass * 0.5 * (mesh.x[:-1] + mesh.x[1:])) / mass.sum()}[axis]
+        modes.append(np.stack([mesh.x[:-1] - centre, lengths, 0 * lengths, 0 * lengths], -1))
     coef = np.array(modes).reshape(len(modes), lengths.size, 4)
-    table = ShapeTable(beam.x, np.zeros(coef.shape[:2]), coef)
-    return _finish(table, beam)
+    table = ShapeTable(mesh.x, np.zeros(coef.shape[:2]), coef)
+    return _finish(table, mesh)

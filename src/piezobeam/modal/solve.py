@@ -77,10 +77,10 @@ def exact_modes_of_segments(x, EI, rhoA, left: str, right: str, count: int, *, r
     beam = SegmentedBeam.build(x, EI, rhoA, left, right)
     n_rigid = min(beam.n_rigid, count)
     roots = natural_frequencies(beam, beam.n_rigid + 1, count, rtol)
-    table = rigid_shapes(roots.beam)
+    table = rigid_shapes(roots.mesh)
     table = type(table)(table.x, table.nu[:n_rigid], table.coefficients[:n_rigid])
     if roots.omega.size:
-        table = table.concatenate(elastic_shapes(roots.beam, roots.omega))
+        table = table.concatenate(elastic_shapes(roots.mesh, roots.omega))
     omega = np.concatenate([np.zeros(n_rigid), roots.omega])
     success = bool(np.all(roots.converged))
     message = f"{count} modes ({n_rigid} rigid-body) from {roots.evaluations} evaluations of K(omega)"
@@ -140,12 +140,4 @@ def mode_count_below(system: PiezoBeam, omega) -> np.ndarray:
         Rigid-body modes (zero frequency) count as below any omega > 0.
     """
     x, EI, rhoA = _segment_arrays(system)
-    beam = SegmentedBeam.build(x, EI, rhoA, system.beam.left, system.beam.right)
-    return count_below(beam, omega)
-
-
-def count_below(beam: SegmentedBeam, omega) -> np.ndarray:
-    """``beam.count_below`` on members short enough (nu <= pi) at the largest omega."""
-    omega = np.asarray(omega, float)
-    top = float(np.max(omega)) if omega.size else 0.0
-    return (beam.refined(top) if top > 0 else beam).count_below(omega)
+    return SegmentedBeam.build(x, EI, rhoA, system.beam.left, system.beam.right).count_below(omega)

@@ -69,7 +69,7 @@ class Settings:
     n_voltages: int = 201
     n_frequencies: int = 401
     backbone_voltages: int = 41
-    ti_voltages: int = 11
+    ti_voltages: int = 10
     sweep_cases: tuple = ((0, 100.0, (0.985, 1.005)), (1, 10.0, (0.97, 1.005)))
     sweep_periods: int = 20000
     steps_per_period: int = 64

@@ -23,6 +23,7 @@ from typing import Sequence
 
 import numpy as np
 
+from ..errors import PiezobeamError
 from ..system import PiezoBeam, Segment, segments
 from .model import ReducedModel
 
@@ -119,8 +120,14 @@ def reduced_model(system: PiezoBeam, modes=(0,), basis: str = "piezo", modal=Non
     wavenumber = _wavenumber(segs, float(np.max(modal.omega[idx])))
     quad = Quadrature.over(segs, wavenumber, quadrature_points)
 
+    length = system.beam.length
+
     def shapes(x, derivative=0):
-        return modal.shapes(np.asarray(x, dtype=float), derivative)[idx]
+        x = np.asarray(x, dtype=float)
+        if x.size and (np.nanmin(x) < -1e-9 * length or np.nanmax(x) > length * (1 + 1e-9)
+                       or not np.all(np.isfinite(x))):
+            raise PiezobeamError(f"point(s) outside the beam (0 to {length:g} m): {x[(x < 0) | (x > length)]}")
+        return modal.shapes(x, derivative)[idx]
 
     phi = shapes(quad.x)
     ddphi = shapes(quad.x, 2)

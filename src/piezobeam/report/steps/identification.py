@@ -109,7 +109,7 @@ def identification(ctx) -> StepOutput:
     keys = _keys(result, analysis, material, ctx.settings.identify_noise)
     missing = ", ".join(LABELS[n] for n in analysis.not_identifiable) or "none"
     if {"youngs_modulus_1", "d31_1"} <= set(analysis.not_identifiable):
-        missing += " (as the paper's section 7 says: the symmetric set-up cannot separate them)"
+        missing += " (the paper's section 7: the symmetric set-up cannot separate E_c^(1) from d31^(1))"
     sentence = ("From {n_points} synthetic points (Figs. 3 and 4, {noise_percent:g} % noise, read back from the "
                 "measurement CSV format) and a start {e2_start_percent:+.0f} % / {d2_start_percent:+.0f} % off, "
                 "the fit recovers E_c^(2) within {e2_error_percent:+.2f} % (standard error "

@@ -24,6 +24,7 @@ from ..registry import StepOutput, Table, register
 
 TOL = 1e-8  # settling tolerance of the time integration (relative change of the fundamental)
 FLOOR = 10 * TOL  # harmonics below this fraction of the fundamental are numerically zero
+CONTRAST = 100.0  # 2 Omega of the shifted layout this many times the symmetric one: "much higher"
 
 
 def shifted_layout(system, shift: float):
@@ -91,7 +92,7 @@ def _figure(ctx, results, shift):
 def _sentence(keys) -> str:
     """What the spectra show, phrased from the numbers (odd-only vs. even harmonics)."""
     sym_clean = keys["h2_sym"] < FLOOR
-    contrast = keys["h2_asym"] > 1e3 * max(keys["h2_sym"], FLOOR)
+    contrast = keys["h2_asym"] > CONTRAST * max(keys["h2_sym"], FLOOR)
     return ("Driven at its first resonance with {u0:g} V, the symmetric set-up has a 2Ω component of {h2_sym:.1e} "
             "of the fundamental" + (", zero within the integration tolerance" if sym_clean else "")
             + " (3Ω: {h3_sym:.1e}), while shifting the bottom patch by {shift_mm:g} mm gives 2Ω = {h2_asym:.2e} "

@@ -45,6 +45,26 @@ def _mesh_options(patch, other):
     return {"patch_elements": patch, "other_elements": other}
 
 
+def peak_of_section_law(system) -> float:
+    """Smallest ceramic strain at which a patched section's tangent dM/dkappa (U = 0) vanishes.
+
+    Beyond it the moment-curvature law of the strain polynomial is past its peak; inf if the
+    tangent never vanishes.
+    """
+    from ...system import segments
+
+    strains = [np.inf]
+    for seg in segments(system):
+        sec = seg.section
+        if not sec.is_active:
+            continue
+        m = sec.moment_law[:, 0]
+        roots = np.roots([3 * m[3], 2 * m[2], m[1]]) if m[3] or m[2] else np.array([])
+        real = np.abs(roots[np.isreal(roots)].real)
+        strains.extend(real * sec.piezo_fibre)
+    return float(min(strains))
+
+
 def _relative(a, ref):
     with np.errstate(divide="ignore", invalid="ignore"):
         return np.where(ref > 0, a / ref - 1, np.nan)
@@ -93,13 +113,18 @@ def ritz_fe_time(ctx) -> StepOutput:
             "max_fe_percent": float(np.nanmax(np.abs(curves["fe_diff"])) * 100) if finite.any() else float("nan"),
             "fe_ok": int(sum(r.success for r in fe_runs)), "n_voltages": len(voltages),
             "fe_settled": int(sum(r.settled for r in fe_runs)),
-            "max_strain": float(np.nanmax(hb_strain))}
+            "max_strain": float(np.nanmax(hb_strain)), "law_peak_strain": peak_of_section_law(system)}
+    failed = [u for u, r in zip(voltages, fe_runs) if not r.success]
+    keys["fe_fail_u"] = float(min(failed)) if failed else float("nan")
     sentence = ("At {f1:.3f} Hz, integrating the one-mode equation in time reproduces its harmonic balance within "
                 "{max_ti_percent:.2g} % up to {u_max:g} V, and the {n_elements}-element FE model (the paper's mesh) "
                 "differs from the Ritz balance by at most {max_fe_percent:.2g} % ({fe_ok} of {n_voltages} FE runs "
                 "succeeded, {fe_settled} settled)"
-                + ("; the paper's Fig. 5 shows the same good agreement" if keys["max_fe_percent"] <= AGREEMENT
-                   else "; the paper's Fig. 5 shows closer agreement") + ".  Peak ceramic strain up to {max_strain:.2e}.")
+                + (", the good agreement of the paper's Fig. 5" if keys["max_fe_percent"] <= AGREEMENT
+                   else ", less close than the paper's Fig. 5")
+                + (".  From {fe_fail_u:.3g} V on the FE strains pass {law_peak_strain:.2e}, where the patched "
+                   "section's moment-curvature law peaks (extrapolated region), and the FE runs fail" if failed else "")
+                + ".  Peak ceramic strain of the Ritz states up to {max_strain:.2e}.")
     table = Table({"U0 (V)": voltages, "Ritz HB (m)": hb, "Ritz time integration (m)": curves["ti"], "FE (m)": fe,
                    "time integration - HB (%)": 100 * curves["ti_diff"], "FE - HB (%)": 100 * curves["fe_diff"],
                    "HB strain": hb_strain, "FE strain": [r.peak_strain for r in fe_runs]})

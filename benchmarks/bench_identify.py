@@ -1,0 +1,80 @@
+"""Time to identify two non-linear parameters plus alpha and beta from a 30-point curve.
+
+Run: ``/work/venv/bin/python benchmarks/bench_identify.py [--repeat N]``.  Prints the wall
+time of the fit (modes computed once beforehand, as a user would reuse them, and also the
+time including the modal analysis), the number of model evaluations (harmonic-balance solves,
+residuals and Jacobians), the cost of one evaluation, and what was identified.  Target: the
+fit below 1 s.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from piezobeam.identify import fit, synthesize
+from piezobeam.identify.coefficients import nonlinear_scalars
+from piezobeam.identify.parameters import ParameterSpace
+from piezobeam.identify.problem import Problem
+from piezobeam.modal import exact_modes
+from piezobeam.system import default_system
+
+PARAMETERS = ("youngs_modulus_2", "d31_2", "alpha", "beta")
+FAR = {"youngs_modulus_2": -1.4e19, "d31_2": -0.0036, "alpha": 0.05, "beta": 1e-5}
+
+
+def main(repeat: int = 3) -> None:
+    system = default_system()
+    t0 = time.perf_counter()
+    modal = exact_modes(system, 3)
+    t_modes = time.perf_counter() - t0
+    f1 = modal.frequencies_hz[0]
+    curve = synthesize(system, np.linspace(3, 100, 30), f1, 0.37, noise=0.01, seed=7, modal=modal)
+
+    times, result = [], None
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        result = fit(system, curve, PARAMETERS, start=FAR, modal=modal)
+        times.append(time.perf_counter() - t0)
+    t0 = time.perf_counter()
+    fit(system, curve, PARAMETERS, start=FAR)
+    t_cold = time.perf_counter() - t0
+
+    problem = Problem.build(system, curve, modal=modal)
+    space = ParameterSpace.build(system, problem.material, PARAMETERS, problem.strain_reference,
+                                 modal.omega[0])
+    fun = problem.residual_function(space)
+    t0 = time.perf_counter()
+    for _ in range(200):
+        fun(space.x0)
+    t_eval = (time.perf_counter() - t0) / 200
+    t0 = time.perf_counter()
+    for _ in range(50):
+        problem.jacobian(space, space.x0)
+    t_jac = (time.perf_counter() - t0) / 50
+    t0 = time.perf_counter()
+    for _ in range(200):
+        problem.coefficients(nonlinear_scalars(system.material("PIC151")), 0.15, 3e-6)
+    t_coef = (time.perf_counter() - t0) / 200
+
+    print(f"curve: {len(curve)} points, amplitude vs voltage at {f1:.4f} Hz, 1 % noise")
+    print(f"fit of {', '.join(PARAMETERS)} from starts 10x off, {8} starting points")
+    print(f"  wall time (modes given):   best {min(times):.3f} s, median {np.median(times):.3f} s")
+    print(f"  wall time (incl. modes):   {t_cold:.3f} s (modal analysis alone {t_modes:.3f} s)")
+    print(f"  model evaluations:         {result.nfev}")
+    print(f"  one residual evaluation:   {1e3 * t_eval:.3f} ms; one Jacobian {1e3 * t_jac:.3f} ms; "
+          f"single-mode coefficients {1e6 * t_coef:.1f} us")
+    print(f"  identified individually:   {', '.join(result.identifiable)}")
+    print(f"  not identifiable:          {', '.join(result.not_identifiable) or '-'}")
+    for name, e in result.parameters.items():
+        err = "n/a" if e.stderr is None else f"{e.stderr:.3g}"
+        print(f"    {name:18s} {e.value: .5g} +- {err} {e.unit}")
+    print(f"  target < 1 s: {'met' if min(times) < 1.0 else 'NOT met'}")
+
+
+if __name__ == "__main__":
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeat", type=int, default=3)
+    main(parser.parse_args().repeat)

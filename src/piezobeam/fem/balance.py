@@ -1,0 +1,116 @@
+"""Residual and banded Jacobian of the harmonic balance on the FE DOFs (AFT).
+
+Unknowns X, shape (m, n), m = 2H + 1: rows Q0, Qc1, Qs1, ..., QcH, QsH.  With the
+unknowns ordered DOF by DOF, (i, a) -> i m + a, the Jacobian inherits the band of the
+beam matrices: DOFs i and j couple only for |i - j| <= 3, so its half-bandwidth is
+4m - 1 and it is assembled element by element straight into LAPACK band storage,
+
+    J_e[s, a, b] = sum_k P[k, a] E[k, b] k_e(t_k)[s] + M_e[s] Lm[a, b] + D_e[s] Ld[a, b],
+
+k_e(t) the element tangent at the time samples, Lm and Ld the harmonic patterns of the
+inertia (-w_h^2) and damping (+-w_h) terms.  Cost and memory grow linearly with the mesh.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.linalg import solve_banded
+
+from .assembly import HALF_BAND
+from .model import FEModel
+
+__all__ = ["Balance"]
+
+
+class Balance:
+    """The balance of ``model`` at Omega with H harmonics and ``samples`` AFT points.
+
+    ``frequencies`` are the circular frequencies of harmonics 1..H in the inertia and
+    damping terms: h Omega, or (2/dt) tan(h Omega dt / 2) for the Newmark scheme of step dt.
+    """
+
+    def __init__(self, model: FEModel, omega: float, harmonics: int, samples: int, time_step=None):
+        self.model, self.H, self.n = model, harmonics, model.n
+        self.m = m = 2 * harmonics + 1
+        h = np.arange(1, harmonics + 1)
+        if time_step is None:
+            self.frequencies = h * omega
+        else:
+            self.frequencies = 2.0 / time_step * np.tan(0.5 * h * omega * time_step)
+        theta = 2 * np.pi * np.arange(samples) / samples
+        cols = [np.ones(samples)]
+        for k in h:
+            cols += [np.cos(k * theta), np.sin(k * theta)]
+        self.E = np.stack(cols, axis=1)  # (N, m): q(t_k) = E @ X
+        weights = np.full(m, 2.0 / samples)
+        weights[0] = 1.0 / samples
+        self.P = self.E * weights  # Fourier coefficients of f: P^T f(t)
+        self.cos_theta = np.cos(theta)
+        self.Lm, self.Ld = np.zeros((m, m)), np.zeros((m, m))
+        for k, w in enumerate(self.frequencies, start=1):
+            c, s = 2 * k - 1, 2 * k
+            self.Lm[c, c] = self.Lm[s, s] = -w * w
+            self.Ld[c, s], self.Ld[s, c] = w, -w
+        self.PE = np.einsum("ka,kb->kab", self.P, self.E).reshape(samples, m * m)
+        self._band_setup()
+
+    def _band_setup(self):
+        asm, m = self.model.assembler, self.m
+        rows = asm._rows[:, None, None] * m + np.arange(m)[:, None]
+        cols = asm._cols[:, None, None] * m + np.arange(m)[None, :]
+        self.bw = (HALF_BAND + 1) * m - 1
+        size = self.n * m
+        self._flat = ((self.bw + rows - cols) * size + cols).ravel()
+        self._entries = asm._entries
+        self._shape = (2 * self.bw + 1, size)
+        mass = self.model._element_mass.reshape(-1)[self._entries]
+        d = self.model.system.damping
+        damp = (d.alpha * self.model._element_mass + d.beta * self.model._element_stiffness).reshape(-1)
+        self._linear = (mass[:, None, None] * self.Lm + damp[self._entries][:, None, None] * self.Ld).ravel()
+
+    def residual(self, X: np.ndarray, voltage: float, q=None) -> np.ndarray:
+        """R, shape (m, n): balance of inertia, damping and f_int for every harmonic."""
+        q = self.E @ X if q is None else q
+        f = self.model.internal_force(q, voltage * self.cos_theta)
+        MX = (self.model.mass @ X.T).T
+        DX = (self.model.damping @ X.T).T
+        return self.Lm @ MX + self.Ld @ DX + self.P.T @ f
+
+    def jacobian_band(self, X: np.ndarray, voltage: float, q=None) -> np.ndarray:
+        """dR/dX in band storage for the DOF-major ordering, shape (2 bw + 1, n m)."""
+        q = self.E @ X if q is None else q
+        ke = self.model.element_tangents(q, voltage * self.cos_theta)  # (N, ne, 16)
+        N = ke.shape[0]
+        blocks = (self.PE.T @ ke.reshape(N, -1)).reshape(self.m, self.m, -1)  # (a, b, e*16)
+        nl = blocks[:, :, self._entries].transpose(2, 0, 1).ravel()
+        data = np.bincount(self._flat, weights=nl + self._linear, minlength=self._shape[0] * self._shape[1])
+        return data.reshape(self._shape)
+
+    def newton_step(self, X: np.ndarray, voltage: float) -> np.ndarray:
+        """dX from J dX = -R."""
+        q = self.E @ X
+        R = self.residual(X, voltage, q)
+        J = self.jacobian_band(X, voltage, q)
+        dX = solve_banded((self.bw, self.bw), J, -R.T.ravel(), check_finite=False)
+        return dX.reshape(self.n, self.m).T
+
+    def newton(self, X: np.ndarray, voltage: float, tol: float, max_iterations: int):
+        """Newton's method from X; returns (X, converged, iterations).
+
+        Converged: max|dX| <= tol max|X|, or the steps have stalled below 1e-5 max|X| (the
+        round-off floor of fine meshes, which grows like eps (l / h)^4).
+        """
+        previous = np.inf
+        for k in range(1, max_iterations + 1):
+            try:
+                dX = self.newton_step(X, voltage)
+            except (np.linalg.LinAlgError, ValueError):
+                return X, False, k
+            X = X + dX
+            size, scale = np.max(np.abs(dX)), np.max(np.abs(X))
+            if not np.isfinite(size):
+                return X, False, k
+            if size <= tol * scale or size == 0.0 or (size > 0.5 * previous and size < 1e-5 * scale):
+                return X, True, k
+            previous = size
+        return X, False, max_iterations

@@ -1,0 +1,103 @@
+"""``piezobeam synth`` and ``piezobeam identify`` end to end."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from piezobeam.cli.main import main
+from piezobeam.identify import predict, read_measurements
+from piezobeam.system import default_system, dumps, load
+
+
+@pytest.fixture(scope="module")
+def data(tmp_path_factory):
+    """Two synthetic amplitude curves either side of the first resonance and a backbone."""
+    root = tmp_path_factory.mktemp("identify")
+    paths = {}
+    for name, args in {"below": ["--frequency", "15.42 Hz", "--seed", "1"],
+                       "above": ["--frequency", "15.73", "--seed", "2"],
+                       "backbone": ["--mode", "2", "--kind", "backbone", "--seed", "3", "--count", "12"]}.items():
+        paths[name] = root / f"{name}.csv"
+        assert main(["synth", "--voltage-range", "5", "100 V", *args, "--amplitude-unit", "um",
+                     "--out", str(paths[name])]) == 0
+    return root, paths
+
+
+def _json(capsys, argv):
+    assert main(argv) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_synth_writes_a_readable_file(data, capsys):
+    root, paths = data
+    (curve,) = read_measurements(paths["backbone"])
+    assert curve.kind == "backbone" and curve.mode == 2 and len(curve) == 12
+    assert np.all(np.diff(curve.frequency_hz) < 0)  # softening: the peak moves down
+    text = paths["below"].read_text()
+    assert text.startswith("# synthetic amplitude curve") and "amplitude_um" in text
+
+
+def test_identify_json_and_write_config(data, capsys):
+    root, paths = data
+    out = root / "fitted.toml"
+    result = _json(capsys, ["identify", str(paths["below"]), str(paths["above"]), "--fit",
+                            "youngs_modulus_2,d31_2", "--json", "--write-config", str(out),
+                            "--validate", str(paths["backbone"])])
+    assert set(result) >= {"parameters", "correlation", "identifiable", "combinations", "cost", "nfev",
+                           "convention"}
+    assert result["convention"] == "paper"
+    assert result["identifiable"] == ["youngs_modulus_2", "d31_2"]
+    e2 = result["parameters"]["youngs_modulus_2"]
+    assert abs(e2["value"] + 1.4e18) < 3 * e2["stderr"]
+    assert len(result["correlation"]) == 2 and result["validation"][0]["rms_relative_error"] < 0.05
+    # the written system reproduces the fitted curve
+    fitted = load(out)
+    assert fitted.material("PIC151").youngs_modulus_2 == e2["value"]
+    curves = read_measurements(paths["below"], paths["above"])
+    model = np.concatenate([predict(fitted, c) for c in curves])
+    data_ = np.concatenate([c.amplitude for c in curves])
+    rms = np.sqrt(np.mean(((model - data_) / data_) ** 2))
+    assert rms == pytest.approx(result["rms_residual"], rel=1e-9)
+
+
+def test_identify_text_plot_and_not_identifiable(data, capsys, tmp_path):
+    root, paths = data
+    png = tmp_path / "fit.png"
+    assert main(["identify", str(paths["below"]), str(paths["above"]), "--fit",
+                 "youngs_modulus_1,youngs_modulus_2,d31_1,d31_2", "--starts", "2", "--plot", str(png)]) == 0
+    text = capsys.readouterr().out
+    assert "not identifiable (held at start)" in text and "numerical rank 2" in text
+    assert "suggestion:" in text and "2 Omega" in text
+    assert png.stat().st_size > 10_000
+
+
+def test_identify_calibrated_natural_frequency(data, capsys):
+    root, paths = data
+    result = _json(capsys, ["identify", str(paths["below"]), "--fit", "d31_2", "--natural-frequency",
+                            "15.6", "--starts", "1", "--json"])
+    assert result["calibration"]["natural_frequency_hz"] == pytest.approx(15.6)
+    assert result["calibration"]["fitted"] is False
+
+
+def test_identify_errors(data, capsys, tmp_path):
+    root, paths = data
+    assert main(["identify", str(paths["below"]), "--fit", "youngs_modulus_2,d33"]) == 2
+    err = capsys.readouterr().err
+    assert "unknown parameter 'd33'" in err and "youngs_modulus_1, youngs_modulus_2, d31_1, d31_2, alpha, beta" in err
+    bad = tmp_path / "bad.csv"
+    bad.write_text("voltage_V,frequency_Hz,amplitude_mm,point_mm\n10,15.5,1,370\n20,15.5,-1,370\n")
+    assert main(["identify", str(bad), "--fit", "d31_2"]) == 2
+    assert f"{bad}:3: amplitude: must not be negative" in capsys.readouterr().err
+    assert main(["identify", str(paths["below"]), "--fit", "d31_2", "--calibrate-frequency",
+                 "--natural-frequency", "15.6"]) == 2
+    assert "not both" in capsys.readouterr().err
+    nopoint = tmp_path / "nopoint.csv"
+    nopoint.write_text("voltage_V,frequency_Hz,amplitude_mm\n10,15.5,1\n")
+    config = tmp_path / "nomeasure.toml"
+    config.write_text(dumps(replace(default_system(), measurement_point=None)))
+    assert main(["identify", str(nopoint), "--config", str(config), "--fit", "d31_2"]) == 2
+    assert "point_UNIT (or give the point as an option)" in capsys.readouterr().err

@@ -1,0 +1,155 @@
+"""The forward model: coefficient templates, frequency scale, peaks, branches, derivatives."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from piezobeam.hb import backbone, harmonic_balance
+from piezobeam.identify import Curve, synthesize
+from piezobeam.identify.coefficients import (CoefficientTemplates, Coefficients, nonlinear_scalars,
+                                             scale_stiffness)
+from piezobeam.identify.forward import nearest_branch, peak_response, root_sensitivity
+from piezobeam.identify.parameters import ParameterSpace
+from piezobeam.identify.problem import Problem
+from piezobeam.identify.statistics import central_jacobian
+from piezobeam.modal import exact_modes
+from piezobeam.rom import reduced_model
+from piezobeam.system import default_system, paper_to_consistent
+
+
+@pytest.fixture(scope="module")
+def system():
+    return default_system()
+
+
+@pytest.fixture(scope="module")
+def modal(system):
+    return exact_modes(system, 3)
+
+
+def _single(system, modal, k):
+    rom = reduced_model(system, modes=(k,), modal=modal)
+    return rom
+
+
+@pytest.mark.parametrize("convention", ["paper", "consistent"])
+def test_templates_reproduce_reduced_models(system, modal, convention):
+    system = system.with_convention(convention)
+    templates = CoefficientTemplates.build(system, "PIC151", (0, 1), modal)
+    mat = system.material("PIC151")
+    trial = replace(mat, youngs_modulus_1=3e14, youngs_modulus_2=-2e18, d31_1=1e-6, d31_2=0.05)
+    changed = replace(system.with_materials(trial), damping=replace(system.damping, alpha=0.3, beta=1e-5))
+    co = templates.coefficients(nonlinear_scalars(trial), 0.3, 1e-5)
+    for k in (0, 1):
+        rom = reduced_model(changed, modes=(0, 1), modal=modal)
+        assert co[k].eps1 == pytest.approx(rom.cubic[k, k, k, k], rel=1e-10)
+        assert co[k].g == pytest.approx(rom.parametric_quadratic[k, k, k], rel=1e-10)
+        assert co[k].c == pytest.approx(rom.stiffness[k, k], rel=1e-12)
+        assert co[k].d == pytest.approx(rom.damping[k, k], rel=1e-12)
+        assert co[k].f == pytest.approx(rom.forcing[k], rel=1e-12)
+        # symmetric layout: the E1 and gamma1 terms cancel
+        assert abs(co[k].q) <= 1e-9 * abs(co[k].eps1) * np.max(np.abs(modal.shapes(0.2, 2)))
+    assert templates.natural_frequencies()[0] == pytest.approx(modal.omega[0], rel=1e-6)
+
+
+def test_frequency_scale_changes_only_the_linear_stiffness(system, modal):
+    s = 1.013
+    scaled = scale_stiffness(system, s)
+    base = reduced_model(system, modes=(0,), modal=modal)
+    new = reduced_model(scaled, modes=(0,), modal=modal)
+    assert new.stiffness[0, 0] == pytest.approx(s * s * base.stiffness[0, 0], rel=1e-12)
+    for name in ("mass", "forcing", "cubic", "parametric_quadratic"):
+        assert np.allclose(getattr(new, name), getattr(base, name), rtol=1e-10, atol=0)
+    assert exact_modes(scaled, 1).omega[0] == pytest.approx(s * modal.omega[0], rel=1e-8)
+    m0, m1 = system.material("PIC151"), scaled.material("PIC151")
+    assert (m1.gamma0, m1.gamma2) == pytest.approx((m0.gamma0, m0.gamma2), rel=1e-12)
+
+
+def test_peak_matches_hb_backbone():
+    co = Coefficients(m=1.0, d=0.02, c=1.0, eps1=-0.1, f=1.0, g=0.3)
+    U = np.array([0.002, 0.005, 0.01])
+    a, w = peak_response(co, U)
+    ref = backbone(co.oscillator(), U, (0.8, 1.2), points=1000)
+    assert np.allclose(a, ref.peak_amplitude, rtol=1e-10)
+    assert np.allclose(w, ref.peak_omega, rtol=1e-10)
+    assert peak_response(co, np.array([0.0]))[0][0] == 0.0
+
+
+def test_nearest_branch_prefers_stable_branches():
+    branches = np.array([[1.0, 2.0, 3.0], [1.0, np.nan, np.nan], [np.nan] * 3])
+    stable = np.array([[True, False, True], [False, False, False], [False] * 3])
+    got = nearest_branch(branches, stable, np.array([2.1, 5.0, 1.0]))
+    assert got[0] == 3.0 and got[1] == 1.0 and np.isnan(got[2])
+
+
+@pytest.mark.parametrize("kind", ["balance", "peak"])
+def test_root_sensitivity_matches_finite_differences(kind):
+    co = Coefficients(m=1.0, d=0.02, c=1.0, eps1=-0.1, f=1.0, g=0.2)
+    w, U = np.array([0.99, 1.0, 1.02]), np.array([0.002, 0.005, 0.01])
+
+    def roots(k):
+        if kind == "peak":
+            return peak_response(k, U)[0] ** 2
+        states = harmonic_balance(k.oscillator(), w, U)
+        return states.amplitude[:, 0] ** 2
+
+    dX = root_sensitivity(kind, co, roots(co), w, U)
+    for i, name in enumerate(("d", "c", "eps1", "g")):
+        h = 1e-6 * abs(getattr(co, name))
+        fd = (roots(replace(co, **{name: getattr(co, name) + h}))
+              - roots(replace(co, **{name: getattr(co, name) - h}))) / (2 * h)
+        assert np.allclose(dX[:, i], fd, rtol=1e-6)
+
+
+def test_problem_jacobian_matches_finite_differences(system, modal):
+    f1 = modal.frequencies_hz[0]
+    curves = (synthesize(system, np.linspace(5, 80, 12), 0.995 * f1, 0.37, noise=0.0, modal=modal),
+              synthesize(system, np.linspace(5, 80, 8), None, 0.37, noise=0.0, kind="backbone", mode=2,
+                         modal=modal))
+    problem = Problem.build(system, curves, modal=modal)
+    space = ParameterSpace.build(system, "PIC151", ("youngs_modulus_2", "d31_2", "alpha", "beta"),
+                                 problem.strain_reference, modal.omega[0], frequency_scale=1.0)
+    x = space.x0 * np.array([1.1, 0.9, 1.2, 0.8, 1.0]) + np.array([0, 0, 0, 0, 0.001])
+    J = problem.jacobian(space, x)
+    fd = central_jacobian(problem.residual_function(space), x, *space.x_bounds, step=1e-7)
+    assert np.allclose(J, fd, rtol=1e-4, atol=1e-6 * np.abs(fd).max())
+
+
+def test_synthetic_curve_follows_the_branch_up_in_voltage(system, modal):
+    f1 = modal.frequencies_hz[0]
+    curve = synthesize(system, np.linspace(1, 100, 40), f1, 0.37, noise=0.0, modal=modal)
+    assert curve.mode == 1 and np.all(np.diff(curve.amplitude) > 0)
+    noisy = synthesize(system, np.linspace(1, 100, 40), f1, 0.37, noise=0.01, seed=3, modal=modal)
+    rel = noisy.amplitude / curve.amplitude - 1
+    assert 0.005 < np.std(rel) < 0.02
+    sweep = synthesize(system, 60.0, np.linspace(0.97 * f1, 1.01 * f1, 60), 0.37, noise=0.0,
+                       kind="sweep", modal=modal)
+    jump = np.argmax(np.abs(np.diff(sweep.amplitude)))
+    assert sweep.amplitude[jump + 1] > 1.5 * sweep.amplitude[jump]  # softening: jumps up on sweep-up
+
+
+def test_paper_and_converted_parameters_predict_the_same_curve(system, modal):
+    consistent = system.with_convention("consistent").with_materials(
+        paper_to_consistent(system.material("PIC151")))
+    f1 = modal.frequencies_hz[0]
+    a = synthesize(system, np.linspace(5, 100, 10), f1, 0.37, noise=0.0, modal=modal)
+    b = synthesize(consistent, np.linspace(5, 100, 10), f1, 0.37, noise=0.0, modal=modal)
+    assert np.allclose(a.amplitude, b.amplitude, rtol=1e-9)
+
+
+def test_a_solver_can_be_plugged_in(system, modal):
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).parent))
+    from test_identify_standins import duffing_solver
+
+    f1 = modal.frequencies_hz[0]
+    ours = synthesize(system, np.linspace(5, 100, 6), 0.99 * f1, 0.37, noise=0.0, modal=modal,
+                      solver=duffing_solver)
+    theirs = synthesize(system, np.linspace(5, 100, 6), 0.99 * f1, 0.37, noise=0.0, modal=modal)
+    assert np.allclose(ours.amplitude, theirs.amplitude, rtol=1e-8)
+    assert isinstance(ours, Curve)
