@@ -31,7 +31,8 @@ def main(repeat: int = 3) -> None:
     modal = exact_modes(system, 3)
     t_modes = time.perf_counter() - t0
     f1 = modal.frequencies_hz[0]
-    curve = synthesize(system, np.linspace(3, 100, 30), f1, 0.37, noise=0.01, seed=7, modal=modal)
+    f = 0.99 * f1  # just below resonance: the sign of E_c^(2) is seen (at f1 it enters squared)
+    curve = synthesize(system, np.linspace(3, 100, 30), f, 0.37, noise=0.01, seed=7, modal=modal)
 
     times, result = [], None
     for _ in range(repeat):
@@ -59,7 +60,7 @@ def main(repeat: int = 3) -> None:
         problem.coefficients(nonlinear_scalars(system.material("PIC151")), 0.15, 3e-6)
     t_coef = (time.perf_counter() - t0) / 200
 
-    print(f"curve: {len(curve)} points, amplitude vs voltage at {f1:.4f} Hz, 1 % noise")
+    print(f"curve: {len(curve)} points, amplitude vs voltage at {f:.4f} Hz (0.99 f1), 1 % noise")
     print(f"fit of {', '.join(PARAMETERS)} from starts 10x off, {8} starting points")
     print(f"  wall time (modes given):   best {min(times):.3f} s, median {np.median(times):.3f} s")
     print(f"  wall time (incl. modes):   {t_cold:.3f} s (modal analysis alone {t_modes:.3f} s)")
@@ -71,6 +72,8 @@ def main(repeat: int = 3) -> None:
     for name, e in result.parameters.items():
         err = "n/a" if e.stderr is None else f"{e.stderr:.3g}"
         print(f"    {name:18s} {e.value: .5g} +- {err} {e.unit}")
+    print(f"  equal-cost alternatives:   {len(result.alternatives)}; rms residual "
+          f"{np.sqrt(np.mean(result.residuals**2)):.4f}")
     print(f"  target < 1 s: {'met' if min(times) < 1.0 else 'NOT met'}")
 
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from piezobeam.fem import FEModel
-from piezobeam.system import Material, Patch, default_system
+from piezobeam.system import Patch, default_system
 
 
 def asymmetric_system():

@@ -129,3 +129,12 @@ def test_default_frequency_is_the_first_fe_natural_frequency(paper_model):
 def test_plot_draws(paper_response):
     fig = paper_response.plot()
     assert len(fig.axes) == 2
+
+
+def test_free_free_beam_settles_with_its_rigid_modes_left_alone():
+    s = default_system()
+    system = replace(s, beam=replace(s.beam, left="free", right="free"), allow_rigid_modes=True)
+    model = FEModel.from_system(system)
+    r = fe_response(model, 1.01 * 106.7418, 10.0, X_OUT)
+    assert r.success and r.settled and r.start.success
+    assert r.amplitude_m > 0 and abs(r.input_energy / r.dissipated_energy - 1) < 1e-4

@@ -65,6 +65,7 @@ def test_write_then_read_round_trip(tmp_path):
     assert (back.kind, back.mode, back.label) == ("backbone", 2, "fig4")
     assert np.allclose(back.amplitude, curve.amplitude, rtol=1e-14)
     assert np.allclose(back.frequency_hz, curve.frequency_hz, rtol=1e-14)
+    assert list(curve.table()) == ["curve", "kind", "mode", "voltage_V", "frequency_Hz", "amplitude_m", "point_m"]
 
 
 BAD_FILES = {

@@ -105,6 +105,11 @@ def test_damping_needs_two_modes(system, modal, f1):
     true_zeta = TRUTH["alpha"] / (2 * omega1) + TRUTH["beta"] * omega1 / 2
     assert zeta_err is not None and abs(zeta - true_zeta) < 3 * zeta_err
     assert any("another mode" in s for s in one.suggestions)
+    # both starts too large: holding one would leave the other no room above zero
+    stuck = fit(system, _pair(system, modal, f1, 0.0), ["alpha", "beta"], modal=modal, starts=2,
+                start={"alpha": 1.5, "beta": 3e-5})
+    assert stuck.cost < 1e-20 and set(stuck.not_identifiable) == {"alpha", "beta"}
+    assert stuck.derived["damping_ratio_1"][0] == pytest.approx(true_zeta, rel=1e-6)
 
     curves = _pair(system, modal, f1, 0.01, seed=2) + [_backbone2(system, modal, 0.01)]
     two = fit(system, curves, NL + ["alpha", "beta"], start=FAR, modal=modal)

@@ -30,11 +30,6 @@ def modal(system):
     return exact_modes(system, 3)
 
 
-def _single(system, modal, k):
-    rom = reduced_model(system, modes=(k,), modal=modal)
-    return rom
-
-
 @pytest.mark.parametrize("convention", ["paper", "consistent"])
 def test_templates_reproduce_reduced_models(system, modal, convention):
     system = system.with_convention(convention)

@@ -18,6 +18,7 @@ from scipy.linalg import solve_banded
 
 from .assembly import HALF_BAND
 from .model import FEModel
+from .modes import rigid_mode_count
 
 __all__ = ["Balance"]
 
@@ -52,9 +53,9 @@ class Balance:
             self.Lm[c, c] = self.Lm[s, s] = -w * w
             self.Ld[c, s], self.Ld[s, c] = w, -w
         self.PE = np.einsum("ka,kb->kab", self.P, self.E).reshape(samples, m * m)
-        self._band_setup()
+        self._band_setup(omega)
 
-    def _band_setup(self):
+    def _band_setup(self, omega: float):
         asm, m = self.model.assembler, self.m
         rows = asm._rows[:, None, None] * m + np.arange(m)[:, None]
         cols = asm._cols[:, None, None] * m + np.arange(m)[None, :]
@@ -66,7 +67,12 @@ class Balance:
         mass = self.model._element_mass.reshape(-1)[self._entries]
         d = self.model.system.damping
         damp = (d.alpha * self.model._element_mass + d.beta * self.model._element_stiffness).reshape(-1)
-        self._linear = (mass[:, None, None] * self.Lm + damp[self._entries][:, None, None] * self.Ld).ravel()
+        Lm = self.Lm.copy()
+        if rigid_mode_count(self.model.system):
+            # the mean of a free body is arbitrary along its rigid modes (f_int does no work
+            # on them): a small mass term in the Jacobian alone keeps Newton from moving it
+            Lm[0, 0] = -1e-6 * omega**2
+        self._linear = (mass[:, None, None] * Lm + damp[self._entries][:, None, None] * self.Ld).ravel()
 
     def residual(self, X: np.ndarray, voltage: float, q=None) -> np.ndarray:
         """R, shape (m, n): balance of inertia, damping and f_int for every harmonic."""

@@ -90,8 +90,8 @@ def fe_modes(system_or_model: PiezoBeam | FEModel, count: int = 5, elements: int
     Examples
     --------
     >>> from piezobeam.system import default_system
-    >>> round(fe_modes(default_system(), count=1).frequencies_hz[0], 2)  # doctest: +SKIP
-    16.27
+    >>> float(round(fe_modes(default_system(), count=1).frequencies_hz[0], 3))
+    15.577
     """
     model = _as_model(system_or_model, elements, size)
     if isinstance(count, bool) or int(count) != count or count < 1:

@@ -31,7 +31,6 @@ __all__ = ["Coefficients", "CoefficientTemplates", "nonlinear_scalars", "scale_m
            "scale_stiffness", "MATERIAL_PARAMETERS"]
 
 MATERIAL_PARAMETERS = ("youngs_modulus_1", "youngs_modulus_2", "d31_1", "d31_2")
-_NAMES = ("eps1", "q", "h", "g")  # driven by E1 -> q, E2 -> eps1, gamma1 -> h, gamma2 -> g
 
 
 @dataclass(frozen=True)

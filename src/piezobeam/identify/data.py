@@ -106,6 +106,12 @@ class Curve:
         mode = f" mode {self.mode}" if self.mode else ""
         return f"{self.kind}{mode} ({Path(self.source).name})"
 
+    def table(self) -> dict:
+        """The curve as columns (SI), e.g. for ``pandas.DataFrame(curve.table())``."""
+        return {"curve": [self.label] * len(self), "kind": [self.kind] * len(self),
+                "mode": [self.mode] * len(self), "voltage_V": self.voltage,
+                "frequency_Hz": self.frequency_hz, "amplitude_m": self.amplitude, "point_m": self.point}
+
     def with_amplitude(self, amplitude) -> "Curve":
         """The same curve with other amplitudes (m)."""
         return replace(self, amplitude=np.asarray(amplitude, dtype=float))

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .parameters import FREQUENCY_SCALE, SYMBOLS, UNITS
+from .parameters import FREQUENCY_SCALE, UNITS
 
 __all__ = ["COEFFICIENT_LABELS", "describe", "suggestions", "format_value"]
 
@@ -114,7 +114,3 @@ def suggestions(not_identifiable, modes_used, kinds) -> list[str]:
     if FREQUENCY_SCALE in bad:
         out.append("the frequency scale needs data through or near resonance (a sweep or a backbone).")
     return out
-
-
-def symbol(name: str) -> str:
-    return SYMBOLS.get(name, name)

@@ -29,7 +29,8 @@ from .problem import Problem
 from .result import Calibration, Estimate, FitResult
 from .statistics import NO_EFFECT, central_jacobian, independent_set, subspaces
 
-__all__ = ["fit", "LOSSES"]
+__all__ = ["fit", "LOSSES", "structural_rows", "full_vector", "start_points", "estimates",
+           "calibration"]
 
 LOSSES = ("linear", "soft_l1", "huber", "cauchy", "arctan")
 _STRUCTURAL_RTOL = 1e-8
@@ -177,42 +178,56 @@ class _Run:
             self.space = space.rescaled(np.where(off, target / np.where(off, norms, 1.0), 1.0))
 
     def execute(self, starts, seed, rtol, cal_mode, progress, calibrated) -> FitResult:
+        from .summarise import summarise
+
         self.balance()
         space = self.space
-        rows, labels = structural_rows(self.problem, space, space.x0)
+        rows, _ = structural_rows(self.problem, space, space.x0)
         free = independent_set(rows, list(space.names), PRIORITY, _STRUCTURAL_RTOL)
-        sub, x0 = space.subspace(free, space.x0)
-        first = self.solve(sub, x0)
-        if len(free) < len(space.names) and _at_bound(sub, first.x):
-            # a held parameter's start leaves the free one no room: free them all
-            sub, x0 = space, space.x0
-            first = self.solve(sub, x0)
+        sub, results = self.multistart(space.subspace(free, space.x0)[0], starts, seed, progress)
+        best = min(results, key=lambda r: r.cost if np.isfinite(r.cost) else np.inf)
+        others = [(full_vector(space, sub, r.x), float(r.cost)) for r in results if r is not best]
+        final_sub, final, x_full = self.reduce(sub, best, rtol)
+        return summarise(self, final_sub, final, x_full, rtol, cal_mode, calibrated,
+                         tuple(float(r.cost) for r in results), others)
+
+    def multistart(self, sub, starts, seed, progress):
+        """Least squares from the start and the screened spread points.
+
+        Returns the space actually fitted (all parameters freed if a held start left a free
+        parameter at a bound) and the results.
+        """
+        first = self.solve(sub, sub.x0)
+        if len(sub.names) < len(self.space.names) and _at_bound(sub, first.x):
+            sub = self.space  # a held parameter's start leaves the free one no room: free them all
+            first = self.solve(sub, sub.x0)
         results = [first]
         if progress is not None:
             progress()
-        for x in self.screen(sub, x0, starts, seed)[1:]:
+        for x in self.screen(sub, sub.x0, starts, seed)[1:]:
             results.append(self.solve(sub, x))
             if progress is not None:
                 progress()
-        best = best_first = min(results, key=lambda r: r.cost if np.isfinite(r.cost) else np.inf)
-        first = sub
+        return sub, results
+
+    def reduce(self, sub, best, rtol):
+        """Refit with a smaller free set if the data Jacobian has lower rank than ``sub``.
+
+        Returns (space, result, x in the space of every requested parameter).
+        """
+        space = self.space
         x_full = full_vector(space, sub, best.x)
         J = self.jacobian_function(space)(x_full)
-        rank = subspaces(J, rtol).rank
-        if rank < len(free):
-            structural = subspaces(structural_rows(self.problem, space, x_full)[0], _STRUCTURAL_RTOL)
-            determined = subspaces(J, rtol).determined & structural.determined
-            keep = independent_set(J, list(space.names), PRIORITY, rtol,
-                                   required=[n for n, d in zip(space.names, determined) if d])
-            sub, x_sub = space.subspace(keep, x_full)
-            best = self.solve(sub, x_sub)
-            x_full = full_vector(space, sub, best.x)
-        from .summarise import summarise
-
-        others = [full_vector(space, first, r.x) for r in results if r is not best_first]
-        return summarise(self, sub, best, x_full, rtol, cal_mode, calibrated,
-                         tuple(float(r.cost) for r in results), others,
-                         [float(r.cost) for r in results if r is not best_first])
+        data = subspaces(J, rtol)
+        if data.rank >= len(sub.names):
+            return sub, best, x_full
+        structural = subspaces(structural_rows(self.problem, space, x_full)[0], _STRUCTURAL_RTOL)
+        determined = data.determined & structural.determined
+        keep = independent_set(J, list(space.names), PRIORITY, rtol,
+                               required=[n for n, d in zip(space.names, determined) if d])
+        sub, x_sub = space.subspace(keep, x_full)
+        best = self.solve(sub, x_sub)
+        return sub, best, full_vector(space, sub, best.x)
 
 
 def _at_bound(space, x) -> bool:
@@ -252,8 +267,8 @@ def structural_rows(problem: Problem, space: ParameterSpace, x, generic: bool = 
 
 
 def full_vector(space: ParameterSpace, sub: ParameterSpace, x_sub) -> np.ndarray:
-    """x of ``space`` from the x of its subspace ``sub`` (frozen entries at their starts)."""
-    values = dict(zip(sub.names, np.asarray(x_sub) * sub.scale))
+    """x of ``space`` from the x of its subspace ``sub`` (held entries at their held values)."""
+    values = {**sub.frozen, **dict(zip(sub.names, np.asarray(x_sub) * sub.scale))}
     return np.array([values.get(n, v0) for n, v0 in zip(space.names, space.start)]) / space.scale
 
 
@@ -307,6 +322,3 @@ def calibration(problem: Problem, cal_mode, s_fit, stderr_s, calibrated) -> Cali
     total = problem.frequency_scale * s_fit
     err = None if stderr_s is None else stderr_s * problem.frequency_scale * f0
     return Calibration(cal_mode + 1, f0, f0 * total, total, bool(calibrated), err)
-
-
-__all__ += ["structural_rows", "full_vector", "start_points", "estimates", "calibration"]

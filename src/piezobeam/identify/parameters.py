@@ -15,7 +15,7 @@ Jacobian for the identifiability analysis.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -23,14 +23,12 @@ from ..errors import PiezobeamError
 from ..system import Damping, Material, PiezoBeam
 from .coefficients import MATERIAL_PARAMETERS, nonlinear_scalars, scale_material, scale_stiffness
 
-__all__ = ["PARAMETERS", "FREQUENCY_SCALE", "UNITS", "SYMBOLS", "ParameterSpace", "check_names"]
+__all__ = ["PARAMETERS", "FREQUENCY_SCALE", "UNITS", "PRIORITY", "ParameterSpace", "check_names"]
 
 PARAMETERS = MATERIAL_PARAMETERS + ("alpha", "beta")
 FREQUENCY_SCALE = "frequency_scale"
 UNITS = {"youngs_modulus_1": "Pa", "youngs_modulus_2": "Pa", "d31_1": "m/V", "d31_2": "m/V",
          "alpha": "1/s", "beta": "s", FREQUENCY_SCALE: ""}
-SYMBOLS = {"youngs_modulus_1": "E_c^(1)", "youngs_modulus_2": "E_c^(2)", "d31_1": "d31^(1)",
-           "d31_2": "d31^(2)", "alpha": "alpha", "beta": "beta", FREQUENCY_SCALE: "s"}
 # Which parameter represents a combination the data fix, when only the combination is
 # determined (docs/identification.md): frequency scale, then E2, d2, damping, E1, d1 last.
 PRIORITY = (FREQUENCY_SCALE, "youngs_modulus_2", "d31_2", "alpha", "beta", "d31_1", "youngs_modulus_1")
@@ -72,6 +70,8 @@ class ParameterSpace:
     system : PiezoBeam
         The system the fit starts from (already calibrated if a natural frequency was set).
     material : str
+    frozen : dict
+        For a subspace: the values (SI) its parent's other parameters are held at.
     """
 
     names: tuple
@@ -81,6 +81,7 @@ class ParameterSpace:
     upper: np.ndarray
     system: PiezoBeam
     material: str
+    frozen: dict = field(default_factory=dict)
 
     @classmethod
     def build(cls, system: PiezoBeam, material: str, names, strain: float, omega: float,
@@ -169,8 +170,9 @@ class ParameterSpace:
                           **{n: v for n, v in frozen.items() if n in MATERIAL_PARAMETERS})
             system = replace(system.with_materials(mat),
                              damping=Damping(values["alpha"], values["beta"]))
+        held = {n: float(v) for n, v in zip(self.names, current) if n not in keep}
         sub = ParameterSpace(tuple(keep), current[idx], self.scale[idx], self.lower[idx],
-                             self.upper[idx], system, self.material)
+                             self.upper[idx], system, self.material, held)
         return sub, np.asarray(x)[idx]
 
 

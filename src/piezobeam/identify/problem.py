@@ -18,7 +18,7 @@ residual ``PENALTY``.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Sequence
 
 import numpy as np
@@ -122,8 +122,6 @@ class Problem:
 
     def with_frequency_scale(self, s: float) -> "Problem":
         """The same problem with the stiffness scaled by s^2 beforehand."""
-        from dataclasses import replace
-
         return replace(self, frequency_scale=float(s))
 
     @property

@@ -3,8 +3,9 @@
 With r(x) the residual vector (n points) and J = dr/dx at the solution, in the
 dimensionless coordinates x = v / scale of :mod:`piezobeam.identify.parameters`:
 
-- covariance of x: sigma^2 (J^T J)^-1 with sigma^2 = r^T r / (n - p) (dof-corrected); for a
-  robust loss, J and r are weighted by the loss' IRLS weights at the solution;
+- covariance of x: sigma^2 (J^T J)^+ on the determined directions, sigma^2 = r^T r / (n - rank)
+  (dof-corrected); for a robust loss, J and r are weighted by the loss' IRLS weights at the
+  solution;
 - singular values s_1 >= ... of the column-scaled J D, D = diag(1 / |J_i|) (columns of unit
   length, so the values measure collinearity and do not depend on the parameter scales);
   a column with |J_i| <= 1e-9 (a change of the parameter by its whole scale does not move
@@ -26,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["central_jacobian", "balanced_jacobian", "covariance", "Subspaces", "subspaces", "irls_weights",
+__all__ = ["central_jacobian", "pseudo_covariance", "Subspaces", "subspaces", "irls_weights",
            "independent_set"]
 
 NULL_COMPONENT = 1e-3  # largest null-space component of a parameter counted as determined
@@ -64,24 +65,6 @@ def central_jacobian(fun, x, lower, upper, step=1e-5):
     return J
 
 
-def balanced_jacobian(fun, x, lower, upper, step: float = 1e-5):
-    """Central differences whose step is shrunk for columns of large norm.
-
-    A parameter whose unit change moves the residuals by much more than sqrt(n) would be
-    differenced far outside the linear range; those columns are recomputed with the step
-    divided by |J_i| / sqrt(n).
-    """
-    J = central_jacobian(fun, x, lower, upper, step)
-    target = np.sqrt(J.shape[0])
-    norms = np.linalg.norm(J, axis=0)
-    big = norms > 10 * target
-    if big.any():
-        steps = np.where(big, step * target / np.where(big, norms, 1.0), step)
-        J2 = central_jacobian(fun, x, lower, upper, steps)
-        J[:, big] = J2[:, big]
-    return J
-
-
 def irls_weights(residuals, loss: str, f_scale: float) -> np.ndarray:
     """rho'(z) of scipy's robust losses at z = (r / f_scale)^2, shape (n,)."""
     z = (np.asarray(residuals) / f_scale) ** 2
@@ -98,33 +81,26 @@ def irls_weights(residuals, loss: str, f_scale: float) -> np.ndarray:
     raise ValueError(f"unknown loss {loss!r}")
 
 
-def covariance(J, residuals, weights=None):
-    """sigma^2 (J^T J)^-1 and sigma^2 (module docstring).
+def pseudo_covariance(data: "Subspaces", sigma2: float) -> np.ndarray:
+    """sigma^2 D V_r^T S_r^-2 V_r D: the covariance of x on the determined directions.
 
     Parameters
     ----------
-    J : ndarray, shape (n, p)
-    residuals : ndarray, shape (n,)
-    weights : ndarray, shape (n,), optional
+    data : Subspaces
+        Of the (weighted) residual Jacobian.
+    sigma2 : float
+        Residual variance.
 
     Returns
     -------
-    cov : ndarray, shape (p, p)
-        inf on the diagonal of directions J does not determine.
-    sigma2 : float
+    ndarray, shape (p, p)
     """
-    w = np.ones(len(residuals)) if weights is None else np.asarray(weights)
-    Jw, rw = J * np.sqrt(w)[:, None], residuals * np.sqrt(w)
-    n, p = Jw.shape
-    sigma2 = float(rw @ rw) / max(n - p, 1)
-    U, s, Vt = np.linalg.svd(Jw, full_matrices=False)
-    if s.size == 0 or s[0] == 0:
-        return np.full((p, p), np.inf), sigma2
-    good = s > 1e-12 * s[0]
-    cov = (Vt[good].T / s[good] ** 2) @ Vt[good] * sigma2
-    if not good.all():
-        cov[np.diag_indices(p)] = np.inf
-    return cov, sigma2
+    r = data.rank
+    p = data.vectors.shape[1]
+    if r == 0:
+        return np.zeros((p, p))
+    V, s, D = data.vectors[:r], data.singular_values[:r], data.column_scale
+    return D[:, None] * ((V.T / s**2) @ V * sigma2) * D[None, :]
 
 
 @dataclass(frozen=True, eq=False)

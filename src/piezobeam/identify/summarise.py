@@ -7,13 +7,13 @@ import numpy as np
 from .explain import describe, suggestions
 from .parameters import FREQUENCY_SCALE
 from .result import Combination, FitResult
-from .statistics import irls_weights, subspaces
+from .statistics import irls_weights, pseudo_covariance, subspaces
 
 __all__ = ["summarise"]
 
 
-def summarise(run, sub, best, x_full, rtol, cal_mode, calibrated, start_costs, others=(),
-              other_costs=()) -> FitResult:
+def summarise(run, sub, best, x_full, rtol, cal_mode, calibrated, start_costs,
+              others=()) -> FitResult:
     """Statistics of a finished fit (module :mod:`piezobeam.identify.statistics`).
 
     Parameters
@@ -24,7 +24,7 @@ def summarise(run, sub, best, x_full, rtol, cal_mode, calibrated, start_costs, o
     best : scipy.optimize.OptimizeResult
     x_full : ndarray, shape (p,)
         The solution in the space of every requested parameter.
-    others, other_costs : sequence
+    others : sequence of (ndarray, float)
         Solutions (full-space x) and costs of the other starting points.
     """
     from .fit import calibration, estimates, structural_rows
@@ -40,7 +40,7 @@ def summarise(run, sub, best, x_full, rtol, cal_mode, calibrated, start_costs, o
     structural = subspaces(rows, 1e-8)
     identifiable = data.determined & structural.determined
     sigma2 = float(rw @ rw) / max(r.size - data.rank, 1)
-    cov = _pseudo_covariance(data, sigma2)
+    cov = pseudo_covariance(data, sigma2)
     stderr_x = np.sqrt(np.maximum(np.diag(cov), 0.0))
     values = space.values(x_full)
     fitted = np.array([n in sub.names or not np.isclose(v, v0, rtol=1e-12, atol=0)
@@ -53,7 +53,7 @@ def summarise(run, sub, best, x_full, rtol, cal_mode, calibrated, start_costs, o
     cal = calibration(problem, cal_mode, values[FREQUENCY_SCALE], s_err, calibrated)
     predictions = tuple(problem.predictions(space, x_full))
     names_bad = [n for n, ok in zip(space.names, identifiable) if not ok]
-    alternatives = _alternatives(space, x_full, float(best.cost), others, other_costs, sigma2)
+    alternatives = _alternatives(space, x_full, float(best.cost), others, sigma2)
     result = FitResult(
         parameters=params,
         correlation=_correlation(cov, identifiable),
@@ -75,16 +75,6 @@ def summarise(run, sub, best, x_full, rtol, cal_mode, calibrated, start_costs, o
         context={"modal": problem.modal, "solver": problem.forward.solver},
     )
     return result
-
-
-def _pseudo_covariance(data, sigma2) -> np.ndarray:
-    """sigma^2 D V_r^T S_r^-2 V_r D in x coordinates (the determined part), shape (p, p)."""
-    r = data.rank
-    p = data.vectors.shape[1]
-    if r == 0:
-        return np.zeros((p, p))
-    V, s, D = data.vectors[:r], data.singular_values[:r], data.column_scale
-    return D[:, None] * ((V.T / s**2) @ V * sigma2) * D[None, :]
 
 
 def _correlation(cov, identifiable) -> np.ndarray:
@@ -160,11 +150,11 @@ def _gradient(f, x, f0, h=1e-6) -> np.ndarray:
     return g
 
 
-def _alternatives(space, x, cost, others, costs, sigma2) -> list[dict]:
+def _alternatives(space, x, cost, others, sigma2) -> list[dict]:
     """Other starts' solutions that fit as well (2 delta cost < sigma^2) but lie elsewhere."""
     found: list[np.ndarray] = []
     out = []
-    for xo, c in zip(others, costs):
+    for xo, c in others:
         if not np.isfinite(c) or 2 * (c - cost) > sigma2 + 1e-10 * cost + 1e-30:
             continue
         if np.linalg.norm(xo - x) <= 1e-3 * max(1.0, np.linalg.norm(x)):

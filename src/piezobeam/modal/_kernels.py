@@ -23,10 +23,9 @@ frequencies, is continuous in omega and has no poles: the root polisher works on
 A member is the beam between two neighbouring nodes; it may contain several uniform
 pieces (segment joints need not be nodes), and its transfer matrix is the product of
 theirs.  Its clamped-end blocks follow from the transfer matrix [[A, B], [C, D]]:
-K_LL = B^-1 A and K_RR = D B^-1.  Nodes are spread evenly so that no member is short
-(a short member has a badly conditioned K) and none is longer than nu_eff = pi, nu_eff
-computed with the member's largest (rho_A / EI)^(1/4): a member's lowest clamped-clamped
-eigenvalue then lies above omega (Rayleigh), so J0 = 0 and B is invertible.
+K_LL = B^-1 A and K_RR = D B^-1, and det B changes sign at each of its clamped-clamped
+eigenvalues, which gives J0 as long as a member stays below its second one (the mesh
+sees to that, :meth:`~.assembly.SegmentedBeam.mesh`).
 
 Units: global states are scaled (theta by L_ref, forces by L_ref^3 / EI_ref); a piece
 works in xi = x / L_p with EI = L = 1, state_local = C_p state_global,

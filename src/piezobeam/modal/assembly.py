@@ -12,12 +12,14 @@ natural frequencies below omega is (Wittrick & Williams)
 J0 the members' clamped-clamped eigenvalues below omega, s{K} the negative eigenvalues
 of K, counted from the pivots of a block elimination (:mod:`._kernels`).
 
-The nodes are spread evenly, at most nu = pi apart at the highest frequency of
-interest (:meth:`SegmentedBeam.mesh`), independently of where the segment joints are:
-then J0 = 0 and no member matrix has a pole in the band.  A long member would put a pole
-of K (its clamped-clamped frequency, near (n + 1/2) pi) exponentially close to every
-natural frequency near (n - 1/2) pi, and a very short one would make K badly scaled;
-either would drown the count and the determinant in cancellation.
+Nodes sit at the segment joints and cut each segment into equal members of at most
+nu = lambda L = pi at the highest frequency of interest (:meth:`SegmentedBeam.mesh`).
+Such a member has no clamped-clamped eigenvalue in the band (J0 = 0) and its matrix no
+pole: a long member would put a pole of K (its clamped-clamped frequency, near
+(n + 1/2) pi) exponentially close to every natural frequency near (n - 1/2) pi, and the
+count and the determinant would drown in cancellation.  A very short member (a narrow
+gap between patches) would make K badly scaled; it is merged with a neighbour into one
+member of two uniform pieces, whose J0 the kernel counts from its transfer matrix.
 """
 
 from __future__ import annotations
@@ -120,7 +122,7 @@ class SegmentedBeam:
         x = np.concatenate([np.linspace(a, b, k + 1)[:-1] for a, b, k in
                             zip(self.x[:-1], self.x[1:], pieces)] + [self.x[-1:]])
         segment = np.repeat(np.arange(self.n_members), pieces)
-        nodes = _merge_short(x, lam[segment], self.rhoA[segment], self.EI[segment], omega_max)
+        nodes = _merge_short(x, self.rhoA[segment], self.EI[segment], omega_max)
         return Mesh(self, x, segment, nodes)
 
     def count_below(self, omega) -> np.ndarray:
@@ -196,7 +198,7 @@ class Mesh:
         nodes = np.full(n, -1, np.int64) if nodes is None else np.ascontiguousarray(nodes, np.int64)
         counts, dets, used = np.empty(n, np.int64), np.empty(n), np.empty(n, np.int64)
         count_and_determinant(omega, *self._args, nodes, counts, dets, used)
-        return Evaluation(counts, dets, used)  # + J0 = 0: members are shorter than nu = 4.73
+        return Evaluation(counts, dets, used)
 
     def piece_ends(self, omega) -> np.ndarray:
         """Member-local end data (w0, w_xi(0), w1, w_xi(1)) of each piece, shape (k, p, 4).
@@ -212,7 +214,7 @@ SHORT = 0.05
 _NU_SECOND = 7.5  # below the second clamped-clamped eigenvalue 7.853
 
 
-def _merge_short(x, lam, rhoA, EI, omega_max) -> np.ndarray:
+def _merge_short(x, rhoA, EI, omega_max) -> np.ndarray:
     """Indices into x of the nodes kept after merging short members (see SegmentedBeam.mesh)."""
     keep = list(range(x.size))
     ref = (x[-1] - x[0]) / (x.size - 1)

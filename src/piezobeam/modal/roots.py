@@ -1,10 +1,10 @@
-"""Natural frequencies: Wittrick-Williams brackets, then a vectorised Illinois polish.
+"""Natural frequencies: Wittrick-Williams brackets, then a vectorised secant polish.
 
 Every step keeps, for each wanted mode k, an interval [a_k, b_k] with N(a_k) < k <= N(b_k),
 N the Wittrick-Williams count, so no mode can be missed or found twice.  The intervals are
 first separated until each holds exactly one natural frequency, then shrunk on the smooth
 eigen-determinant D of :mod:`._kernels` (continuous, no poles, a simple zero at the
-frequency) by the Illinois variant of regula falsi, with bisection whenever it stalls.  All modes advance
+frequency) by secant steps safeguarded by the bracket (Dekker's method).  All modes advance
 together: one batched evaluation per iteration.
 """
 
@@ -87,50 +87,61 @@ def _separate(beam: Mesh, modes: np.ndarray, grid, counts):
 
 
 def _polish(beam: Mesh, modes, a, b, rtol: float):
-    """Illinois iteration on D inside single-mode brackets; returns (omega, converged, evals).
+    """Secant steps on D, kept inside single-mode brackets (Dekker's method).
 
-    D is taken at one node per mode (the best-conditioned one at the bracket's middle), so
-    that it is one continuous function of omega.  If D does not change sign over a bracket
-    (not expected), that mode is bisected on the count instead; after half the allowed
-    iterations every unfinished mode is bisected.
+    D is taken at one node per mode (the best-conditioned one at the bracket's middle),
+    so that it is one continuous function of omega.  A step that leaves the bracket is
+    replaced by regula falsi on the bracket, and every fourth step by bisection if the
+    bracket has not halved meanwhile.  A mode is done when the bracket or the last step
+    is below rtol.  If D has the same sign at both ends (not expected), the mode is
+    bisected on the count instead.
+
+    Returns
+    -------
+    omega, converged : ndarray, shape (k,)
+    evaluations : int
     """
     nodes = beam.evaluate(0.5 * (a + b)).node
     fa = beam.evaluate(a, nodes).determinant
     fb = beam.evaluate(b, nodes).determinant
-    by_sign = np.sign(fa) * np.sign(fb) < 0
-    last_side = np.zeros(a.shape, dtype=int)
+    signed = np.sign(fa) * np.sign(fb) < 0
+    near = np.abs(fa) < np.abs(fb)
+    c, fc = np.where(near, a, b), np.where(near, fa, fb)  # latest iterate
+    p, fp = np.where(near, b, a), np.where(near, fb, fa)  # the one before
+    width = b - a
     evaluations = 3
     done = (b - a) <= rtol * b
     for it in range(_MAX_POLISH):
         if np.all(done):
             break
-        idx = np.flatnonzero(~done)
-        t = _trial(a[idx], b[idx], fa[idx], fb[idx], by_sign[idx] & (it < _MAX_POLISH // 2))
-        e = beam.evaluate(t, nodes[idx])
+        i = np.flatnonzero(~done)
+        check = it % 4 == 3
+        t = _trial(a[i], b[i], fa[i], fb[i], c[i], fc[i], p[i], fp[i],
+                   signed[i] & ~(check & (b[i] - a[i] > 0.5 * width[i])))
+        if check:
+            width[i] = b[i] - a[i]
+        e = beam.evaluate(t, nodes[i])
         evaluations += 1
         ft = e.determinant
-        left = np.where(by_sign[idx], np.sign(ft) == np.sign(fa[idx]), e.count < modes[idx])
-        a[idx] = np.where(left, t, a[idx])
-        b[idx] = np.where(left, b[idx], t)
-        fa_new = np.where(left, ft, fa[idx])
-        fb_new = np.where(left, fb[idx], ft)
-        # Illinois: when the same end moves twice running, halve the other end's value.
-        fb_new = np.where(left & (last_side[idx] == -1), 0.5 * fb_new, fb_new)
-        fa_new = np.where(~left & (last_side[idx] == 1), 0.5 * fa_new, fa_new)
-        fa[idx], fb[idx], last_side[idx] = fa_new, fb_new, np.where(left, -1, 1)
-        exact = by_sign[idx] & (ft == 0.0)
-        a[idx[exact]] = b[idx[exact]] = t[exact]
-        done[idx] = ((b[idx] - a[idx]) <= rtol * b[idx]) | exact
-    omega = np.where(by_sign, np.where(np.abs(fa) < np.abs(fb), a, b), 0.5 * (a + b))
+        right = np.where(signed[i], np.sign(ft) == np.sign(fb[i]), e.count >= modes[i])
+        step = np.abs(t - c[i])
+        a[i], fa[i] = np.where(right, a[i], t), np.where(right, fa[i], ft)
+        b[i], fb[i] = np.where(right, t, b[i]), np.where(right, ft, fb[i])
+        p[i], fp[i], c[i], fc[i] = c[i], fc[i], t, ft
+        done[i] = ((b[i] - a[i]) <= rtol * b[i]) | (ft == 0.0) | (signed[i] & (step <= 0.5 * rtol * t))
+    omega = np.where(signed, c, 0.5 * (a + b))
     return omega, done, evaluations
 
 
-def _trial(a, b, fa, fb, secant):
-    """Regula-falsi point strictly inside the bracket where ``secant``, else the midpoint."""
+def _trial(a, b, fa, fb, c, fc, p, fp, secant):
+    """Secant of the last two iterates if inside (a, b), else regula falsi, else the midpoint."""
     with np.errstate(divide="ignore", invalid="ignore"):
-        t = b - fb * (b - a) / (fb - fa)
-    bad = ~secant | ~np.isfinite(t) | (t <= a) | (t >= b)
-    return np.where(bad, 0.5 * (a + b), t)
+        t = c - fc * (c - p) / (fc - fp)
+        falsi = b - fb * (b - a) / (fb - fa)
+    inside = np.isfinite(t) & (t > a) & (t < b)
+    t = np.where(inside, t, falsi)
+    ok = secant & np.isfinite(t) & (t > a) & (t < b)
+    return np.where(ok, t, 0.5 * (a + b))
 
 
 def natural_frequencies(beam: SegmentedBeam, first: int, last: int, rtol: float = RTOL) -> Roots:

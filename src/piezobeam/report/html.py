@@ -42,7 +42,7 @@ def format_number(value, spec: str = ".4g") -> str:
     if value is None or (isinstance(value, float) and not math.isfinite(value)):
         return "n/a"
     if isinstance(value, (int, float)):
-        return format(value, spec)
+        return format(value + 0.0 if value == 0 else value, spec)  # no "-0"
     return html.escape(str(value))
 
 
@@ -75,7 +75,9 @@ def _table(table: Table) -> str:
         for n in names:
             col = list(table.columns[n])
             v = col[i] if i < len(col) else None
-            cells.append(f"<td>{format_number(_plain(v), table.fmt)}</td>")
+            v = _plain(v)
+            label = ' class="label"' if isinstance(v, str) else ""
+            cells.append(f"<td{label}>{format_number(v, table.fmt)}</td>")
         body.append("<tr>" + "".join(cells) + "</tr>")
     caption = f"<caption>{html.escape(table.caption)}</caption>" if table.caption else ""
     return f"<table>{caption}<thead><tr>{head}</tr></thead><tbody>{''.join(body)}</tbody></table>"

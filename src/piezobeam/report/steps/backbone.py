@@ -65,7 +65,8 @@ def _figure(ctx, voltage, peak_mm, peak_hz, linear_mm, free_hz, free_mm, limit_m
     ax_f.set_ylabel("peak amplitude (mm)")
     shade_extrapolated(ax_f, limit_mm, ctx.settings.weak_field_strain)
     ax_f.legend(fontsize=8, loc="upper left")
-    fig.suptitle("Second resonance: peak amplitude and frequency (paper convention)", fontsize=10)
+    fig.suptitle(f"Second resonance: peak amplitude and frequency ({ctx.system.convention} convention)",
+                 fontsize=10)
     return fig
 
 
@@ -75,7 +76,7 @@ def second_resonance_backbone(ctx) -> StepOutput:
     from ...hb import free_backbone
 
     s = ctx.settings
-    system = ctx.paper_reading
+    system = ctx.system
     osc = ctx.oscillator(system, 1)
     phi = abs(ctx.shape_at_point(system, 1))
     voltage = np.linspace(*s.voltages, s.backbone_voltages)

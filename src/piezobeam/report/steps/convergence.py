@@ -43,7 +43,8 @@ def _figure(ctx, counts, amp, limit, voltage, f1):
     pad = 0.15 * max(hi - lo, 0.02 * hi)
     ax.set_ylim(lo - pad, hi + pad)
     shade_extrapolated(ax, limit * 1e3, ctx.settings.weak_field_strain)
-    ax.set_title(f"Time integration at {f1:.3f} Hz, U0 = {voltage:g} V (paper convention)", fontsize=9)
+    ax.set_title(f"Time integration at {f1:.3f} Hz, U0 = {voltage:g} V ({ctx.system.convention} "
+                 "convention)", fontsize=9)
     ax.legend(fontsize=8)
     return fig
 
@@ -51,7 +52,7 @@ def _figure(ctx, counts, amp, limit, voltage, f1):
 @register("convergence", "Convergence with the number of shape functions", paper="section 5")
 def mode_convergence(ctx) -> StepOutput:
     """Amplitude near the first resonance with 1-4 shape functions of either basis."""
-    system = ctx.paper_reading
+    system = ctx.system
     voltage = ctx.settings.convergence_voltage
     f1 = ctx.modes(system).omega[0] / (2 * np.pi)
     runs = _amplitudes(ctx, system, f1, voltage)

@@ -80,8 +80,8 @@ def _case_data(fr, sw):
 
 @register("frequency", "Frequency responses with jumps", paper="section 4.3")
 def frequency_responses(ctx) -> StepOutput:
-    """HB branches and time-integration sweeps near modes 1 and 2 (paper convention)."""
-    system = ctx.paper_reading
+    """HB branches and time-integration sweeps near modes 1 and 2 (the system's convention)."""
+    system = ctx.system
     cases = ctx.settings.sweep_cases
     fig, axes = new_figure(1, len(cases), width=5.0 * len(cases), height=4.2)
     axes = np.atleast_1d(axes)

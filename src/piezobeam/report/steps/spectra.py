@@ -98,7 +98,7 @@ def _sentence(keys) -> str:
             + " (3Ω: {h3_sym:.1e}), while shifting the bottom patch by {shift_mm:g} mm gives 2Ω = {h2_asym:.2e} "
             "(3Ω: {h3_asym:.1e})" + (": the even superharmonics the paper observed with shifted patches.  "
                                      if contrast else ", less contrast than the paper observed.  ")
-            + "Table 2's own split of E_c^(1)·d31^(1) would make the shifted layout's parametric term |h|U0 "
+            + "The system's own split of E_c^(1)·d31^(1) (Table 2's for the paper's set-up) would make the shifted layout's parametric term |h|U0 "
             "{table2_ratio:.3g} times the linear stiffness c, so the variant uses d31^(1) = {d1:.3g} m/V and "
             "E_c^(1) = {e1:.3g} Pa (same product, symmetric results unchanged).  Peak ceramic strain: "
             "{strain_sym:.2e} and {strain_asym:.2e}.")
@@ -109,8 +109,8 @@ def spectra(ctx) -> StepOutput:
     """Time-integrated steady-state spectra at the first resonance, both layouts."""
     shift = ctx.settings.patch_shift
     strain = ctx.settings.weak_field_strain
-    systems = {"symmetric": ctx.paper_reading, "asymmetric": asymmetric_variant(ctx.paper_reading, shift, strain)}
-    table2 = ctx.oscillator(shifted_layout(ctx.paper_reading, shift), 0)
+    systems = {"symmetric": ctx.system, "asymmetric": asymmetric_variant(ctx.system, shift, strain)}
+    table2 = ctx.oscillator(shifted_layout(ctx.system, shift), 0)
     mat = next(m for m in systems["asymmetric"].materials if m.name == ctx.system.patches[0].material)
     results = {name: _spectrum(ctx, s) for name, s in systems.items()}
     rel = {name: np.asarray(sim.harmonics)[1:] / np.asarray(sim.harmonics)[1] for name, sim in results.items()}

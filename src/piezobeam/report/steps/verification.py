@@ -80,7 +80,8 @@ def _figure(ctx, voltages, curves, limit, dense, fe_label):
     shade_extrapolated(ax, limit * 1e3, ctx.settings.weak_field_strain)
     ax.set_ylabel(f"amplitude at x = {ctx.point * 1e3:.0f} mm (mm)")
     ax.legend(fontsize=8, loc="upper left")
-    ax.set_title("Amplitude vs voltage at the first natural frequency (paper convention)", fontsize=9)
+    ax.set_title(f"Amplitude vs voltage at the first natural frequency ({ctx.system.convention} convention)",
+                 fontsize=9)
     ax_d.axhline(0.0, color="k", lw=0.6)
     ax_d.plot(voltages, 100 * curves["ti_diff"], "s-", mfc="none", color="C2", label="time integration − HB")
     ax_d.plot(voltages, 100 * curves["fe_diff"], "o-", color="C3", ms=4, label="FE − Ritz HB")
@@ -94,7 +95,7 @@ def _figure(ctx, voltages, curves, limit, dense, fe_label):
 def ritz_fe_time(ctx) -> StepOutput:
     """Amplitude vs voltage at f1 by three methods, and their differences."""
     s = ctx.settings
-    system = ctx.paper_reading
+    system = ctx.system
     omega = ctx.oscillator(system, 0).natural_frequency
     f1 = omega / (2 * np.pi)
     voltages = np.linspace(s.voltages[1] / s.ti_voltages, s.voltages[1], s.ti_voltages)

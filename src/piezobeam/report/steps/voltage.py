@@ -43,7 +43,9 @@ def _figure(ctx, voltage, results, linear, limit):
     ax.plot(voltage, linear * 1e3, color="0.5", lw=1, label="linear prediction")
     for name, states in results.items():
         color, ls = LINES[name]
-        label = {"converted": "converted set, consistent model"}.get(name, f"Table 2, {name} convention")
+        label = {"converted": "converted set, consistent model"}.get(name, f"{name} convention")
+        if name == ctx.system.convention:
+            label += " (the system's)"
         _branches(ax, voltage, states, color, ls, label)
     top = max(max(np.nanmax(r.amplitude_at_point[:, 0]) for r in results.values()), limit) * 1e3
     ax.set_ylim(0, 1.3 * top)
