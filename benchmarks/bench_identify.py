@@ -1,8 +1,8 @@
 """Time to identify two non-linear parameters plus alpha and beta from a 30-point curve.
 
 Run: ``/work/venv/bin/python benchmarks/bench_identify.py [--repeat N]``.  Prints the wall
-time of the fit (modes computed once beforehand, as a user would reuse them, and also the
-time including the modal analysis), the number of model evaluations (harmonic-balance solves,
+time of the fit (modes computed once beforehand and passed in, as the CLI and a user reuse
+them), the time of that modal analysis, the number of model evaluations (harmonic-balance solves,
 residuals and Jacobians), the cost of one evaluation, and what was identified.  Target: the
 fit below 1 s.
 """
@@ -31,7 +31,8 @@ def main(repeat: int = 3) -> None:
     modal = exact_modes(system, 3)
     t_modes = time.perf_counter() - t0
     f1 = modal.frequencies_hz[0]
-    f = 0.99 * f1  # just below resonance: the sign of E_c^(2) is seen (at f1 it enters squared)
+    f = 15.58  # the paper's Fig. 3 frequency, 0.016 % above the model's f1 (at f1 exactly the
+    # sign of E_c^(2) is not seen: eps1 enters the balance squared there)
     curve = synthesize(system, np.linspace(3, 100, 30), f, 0.37, noise=0.01, seed=7, modal=modal)
 
     times, result = [], None
@@ -39,9 +40,6 @@ def main(repeat: int = 3) -> None:
         t0 = time.perf_counter()
         result = fit(system, curve, PARAMETERS, start=FAR, modal=modal)
         times.append(time.perf_counter() - t0)
-    t0 = time.perf_counter()
-    fit(system, curve, PARAMETERS, start=FAR)
-    t_cold = time.perf_counter() - t0
 
     problem = Problem.build(system, curve, modal=modal)
     space = ParameterSpace.build(system, problem.material, PARAMETERS, problem.strain_reference,
@@ -60,10 +58,11 @@ def main(repeat: int = 3) -> None:
         problem.coefficients(nonlinear_scalars(system.material("PIC151")), 0.15, 3e-6)
     t_coef = (time.perf_counter() - t0) / 200
 
-    print(f"curve: {len(curve)} points, amplitude vs voltage at {f:.4f} Hz (0.99 f1), 1 % noise")
+    print(f"curve: {len(curve)} points, amplitude vs voltage at {f:.4f} Hz (model f1 = {f1:.4f} Hz), "
+          "1 % noise")
     print(f"fit of {', '.join(PARAMETERS)} from starts 10x off, {8} starting points")
     print(f"  wall time (modes given):   best {min(times):.3f} s, median {np.median(times):.3f} s")
-    print(f"  wall time (incl. modes):   {t_cold:.3f} s (modal analysis alone {t_modes:.3f} s)")
+    print(f"  modal analysis (once):     {t_modes:.3f} s")
     print(f"  model evaluations:         {result.nfev}")
     print(f"  one residual evaluation:   {1e3 * t_eval:.3f} ms; one Jacobian {1e3 * t_jac:.3f} ms; "
           f"single-mode coefficients {1e6 * t_coef:.1f} us")

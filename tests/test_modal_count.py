@@ -117,7 +117,7 @@ def _dense_count(omega, x, EI, rhoA, left, right):
     K = np.zeros((2 * n + 2, 2 * n + 2))
     for i in range(n):
         T = np.diag([1.0, L[i], 1.0, L[i]])
-        k = EI[i] / L[i] ** 3 * np.linalg.inv(T) @ member_matrix(nu[i]) @ np.linalg.inv(T)
+        k = EI[i] / L[i] ** 3 * T @ member_matrix(nu[i]) @ T  # on (w, w') in physical units
         K[2 * i:2 * i + 4, 2 * i:2 * i + 4] += k
     keep = np.ones(2 * n + 2, bool)
     for offset, bc in ((0, left), (2 * n, right)):

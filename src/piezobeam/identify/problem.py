@@ -60,10 +60,14 @@ def modes_for(system: PiezoBeam, curves: Sequence[Curve], modal=None):
     ModalResult
     """
     needed = max([c.mode for c in curves if c.mode] + [1])
-    top = max(float(np.max(c.frequency_hz)) for c in curves)
+    free = [float(np.max(c.frequency_hz)) for c in curves if not c.mode]
+    top = max([float(np.max(c.frequency_hz)) for c in curves])
     if modal is not None:
         if len(modal.omega) < needed:
             raise PiezobeamError(f"the modes given hold {len(modal.omega)} mode(s); mode {needed} is needed")
+        if free and max(free) > 1.5 * modal.frequencies_hz[-1]:
+            raise PiezobeamError(f"the modes given reach {modal.frequencies_hz[-1]:.5g} Hz; a curve at "
+                                 f"{max(free):.5g} Hz without a mode column needs more of them")
         return modal
     from ..modal import exact_modes
 

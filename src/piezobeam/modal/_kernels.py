@@ -23,9 +23,10 @@ frequencies, is continuous in omega and has no poles: the root polisher works on
 A member is the beam between two neighbouring nodes; it may contain several uniform
 pieces (segment joints need not be nodes), and its transfer matrix is the product of
 theirs.  Its clamped-end blocks follow from the transfer matrix [[A, B], [C, D]]:
-K_LL = B^-1 A and K_RR = D B^-1, and det B changes sign at each of its clamped-clamped
-eigenvalues, which gives J0 as long as a member stays below its second one (the mesh
-sees to that, :meth:`~.assembly.SegmentedBeam.mesh`).
+K_LL = B^-1 A and K_RR = D B^-1.  J0 of a uniform member is the closed form of
+:func:`.member.clamped_count`; for a member of several pieces it is read from det B,
+which changes sign at each clamped-clamped eigenvalue (the mesh keeps such members below
+their second one, :meth:`~.assembly.SegmentedBeam.mesh`).
 
 Units: global states are scaled (theta by L_ref, forces by L_ref^3 / EI_ref); a piece
 works in xi = x / L_p with EI = L = 1, state_local = C_p state_global,
@@ -99,8 +100,9 @@ def _member(first, stop, sw, lam, ell, e, tf, tb, kl, kr, P, W):
     (backward: right part's state (d, g) at the right node -> at the left node);
     kl, kr = (K11, K12, K22) of K_LL = B^-1 A and K_RR = D B^-1.
 
-    Returns J0, the member's clamped-clamped eigenvalues below omega: det B (positive at
-    omega = 0) changes sign at each, and the mesh keeps every member below the second.
+    Returns J0, the member's clamped-clamped eigenvalues below omega: the closed form for
+    a uniform member; for one of several pieces, from det B (positive at omega = 0, it
+    changes sign at each), the mesh keeping such a member below its second.
     """
     tf[:, :] = 0.0
     W[:, :] = 0.0
@@ -127,7 +129,22 @@ def _member(first, stop, sw, lam, ell, e, tf, tb, kl, kr, P, W):
     kr[0] = d00 * i00 + d01 * i10
     kr[1] = 0.5 * (d00 * i01 + d01 * i11 + d10 * i00 + d11 * i10)
     kr[2] = d10 * i01 + d11 * i11
+    if stop - first == 1:
+        return _clamped_count(sw * lam[first], det)
     return 1 if det < 0.0 else 0
+
+
+@njit(cache=True)
+def _clamped_count(nu, det_b):
+    """J0 of a uniform member: i - (1 - (-1)^i sgn(1 - cos nu cosh nu)) / 2, i = floor(nu / pi).
+
+    The closed form from the frequency equation cos nu cosh nu = 1 (Wittrick & Williams);
+    sgn(1 - cos nu cosh nu) is the sign of det B, which avoids its cancellation at small nu.
+    """
+    i = int(math.floor(nu / math.pi))
+    sgn = 1 if det_b > 0.0 else -1
+    parity = 1 if i % 2 == 0 else -1
+    return i - (1 - parity * sgn) // 2
 
 
 @njit(cache=True)

@@ -1,11 +1,11 @@
-"""The exact dynamic stiffness of one uniform Euler-Bernoulli member, in a stable form.
+"""One uniform Euler-Bernoulli member in closed form: dynamic stiffness, J0, basis functions.
 
 A member of length L, stiffness EI and mass per length rho_A vibrating at omega obeys
 eqs. (20)-(22), EI w'''' = omega^2 rho_A w, whose solutions are eq. (23) with
 lambda^4 = rho_A omega^2 / EI.  With xi = x / L in [0, 1] and nu = lambda L, this module
 works in units EI = L = 1: end displacements d = (w(0), w_xi(0), w(1), w_xi(1)) and the
 conjugate end forces f = (w'''(0), -w''(0), -w'''(1), w''(1)) (xi derivatives), so that
-f = k(nu) d and the physical matrix is EI / L^3 diag(1, L, 1, L) k diag(1, 1/L, 1, 1/L).
+f = k(nu) d; on (w, w') the physical matrix is EI / L^3 diag(1, L, 1, L) k diag(1, L, 1, L).
 
 Two bases keep every expression free of overflow and cancellation:
 
@@ -19,7 +19,11 @@ Two bases keep every expression free of overflow and cancellation:
   Hermite limit) without the cancellation of 1 - cos cosh ~ nu^4/6.
 
 ``delta = (1 - cos nu cosh nu) / nu^4`` vanishes at the member's clamped-clamped
-eigenvalues (the poles of k); it equals 2 (G3^2 - G2 G4).
+eigenvalues (the poles of k); it equals 2 (G3^2 - G2 G4).  :func:`clamped_count` is J0
+of the Wittrick-Williams count.  The eigen-solver itself works with transfer matrices
+built from the same Krylov functions (:mod:`._kernels`) on members short enough that
+their J0 is 0 or 1; the closed forms here evaluate the eigenfunctions (:mod:`.shapes`)
+and are the reference for the member matrix at any nu.
 """
 
 from __future__ import annotations
