@@ -45,21 +45,22 @@ __all__ = ["count_and_determinant", "piece_displacements", "BC_CODES"]
 _TERMS = 12  # (4^4)^12 / 48! < 1e-32
 _INV_FACT = np.array([[1.0 / math.factorial(4 * k + j) for k in range(_TERMS)] for j in range(4)])
 BC_CODES = {"clamped": 0, "free": 1, "pinned": 2, "sliding": 3}
+_internal = njit(cache=True, no_cpython_wrapper=True)  # helpers called only from compiled code
 
 
-@njit(cache=True)
+@_internal
 def _krylov(nu):
     u4 = nu**4
-    out = [0.0, 0.0, 0.0, 0.0]
-    for j in range(4):
-        acc = _INV_FACT[j, _TERMS - 1]
-        for k in range(_TERMS - 2, -1, -1):
-            acc = acc * u4 + _INV_FACT[j, k]
-        out[j] = acc
-    return out[0], out[1], out[2], out[3]
+    g1 = g2 = g3 = g4 = 0.0
+    for k in range(_TERMS - 1, -1, -1):
+        g1 = g1 * u4 + _INV_FACT[0, k]
+        g2 = g2 * u4 + _INV_FACT[1, k]
+        g3 = g3 * u4 + _INV_FACT[2, k]
+        g4 = g4 * u4 + _INV_FACT[3, k]
+    return g1, g2, g3, g4
 
 
-@njit(cache=True)
+@_internal
 def _piece(nu, ell, e, T):
     """Fill T with a uniform piece's global-scaled transfer matrix (left (d, g = -f_L) -> right (d, f_R))."""
     g1, g2, g3, g4 = _krylov(nu)
@@ -84,7 +85,7 @@ def _piece(nu, ell, e, T):
     T[3, 2] *= c2 / c3
 
 
-@njit(cache=True)
+@_internal
 def _matmul(A, B, out):
     """out = A @ B for 4 x 4 A and 4 x k B (out must not alias A or B)."""
     for i in range(4):
@@ -92,7 +93,7 @@ def _matmul(A, B, out):
             out[i, j] = A[i, 0] * B[0, j] + A[i, 1] * B[1, j] + A[i, 2] * B[2, j] + A[i, 3] * B[3, j]
 
 
-@njit(cache=True)
+@_internal
 def _member(first, stop, sw, lam, ell, e, tf, tb, kl, kr, P, W):
     """Transfer matrices of the member made of pieces first..stop-1, and its end blocks.
 
@@ -134,7 +135,7 @@ def _member(first, stop, sw, lam, ell, e, tf, tb, kl, kr, P, W):
     return 1 if det < 0.0 else 0
 
 
-@njit(cache=True)
+@_internal
 def _clamped_count(nu, det_b):
     """J0 of a uniform member: i - (1 - (-1)^i sgn(1 - cos nu cosh nu)) / 2, i = floor(nu / pi).
 
@@ -147,7 +148,7 @@ def _clamped_count(nu, det_b):
     return i - (1 - parity * sgn) // 2
 
 
-@njit(cache=True)
+@_internal
 def _support(code, Y):
     """Fill Y with the frame of the admissible states at a support: columns (U; V)."""
     Y[:, :] = 0.0
@@ -165,7 +166,7 @@ def _support(code, Y):
         Y[3, 1] = 1.0
 
 
-@njit(cache=True)
+@_internal
 def _orthonormalise(Y, R):
     """Y <- Q, R <- upper triangular with positive diagonal, Y_in = Q R (two MGS passes)."""
     R[0, 0] = R[0, 1] = R[1, 0] = R[1, 1] = 0.0
@@ -187,7 +188,7 @@ def _orthonormalise(Y, R):
             R[0, 0], R[0, 1], R[1, 1] = n0 * r00, n0 * r01 + dot * r11, n1 * r11
 
 
-@njit(cache=True)
+@_internal
 def _negatives(a, b, d):
     det = a * d - b * b
     if det < 0.0:
@@ -197,7 +198,7 @@ def _negatives(a, b, d):
     return 1 if a + d < 0.0 else 0
 
 
-@njit(cache=True)
+@_internal
 def _pivot_negatives(Y, k11, k12, k22):
     """Negative eigenvalues of U^T (V + K U), K = [[k11, k12], [k12, k22]]."""
     u00, u01, u10, u11 = Y[0, 0], Y[0, 1], Y[1, 0], Y[1, 1]
@@ -211,7 +212,7 @@ def _pivot_negatives(Y, k11, k12, k22):
     return _negatives(a, b, d)
 
 
-@njit(cache=True)
+@_internal
 def _sweeps(omega, lam, ell, e, starts, left, right, ws):
     """Forward and backward frames at every node for one omega (fills the workspace).
 
@@ -236,20 +237,20 @@ def _sweeps(omega, lam, ell, e, starts, left, right, ws):
     return j0
 
 
-@njit(cache=True)
+@_internal
 def _workspace(m):
     return (np.empty((2, m + 1, 4, 2)), np.empty((2, m, 2, 2)), np.zeros(m + 1, dtype=np.int64),
             np.zeros(m + 1, dtype=np.int64), np.empty((m, 4, 4)), np.empty((m, 4, 4)),
             np.empty((m, 3)), np.empty((m, 3)), np.empty((4, 4)), np.empty((4, 4)))
 
 
-@njit(cache=True)
+@_internal
 def _conditioning(Y):
     det = Y[0, 0] * Y[1, 1] - Y[0, 1] * Y[1, 0]
     return abs(det) / (Y[0, 0] ** 2 + Y[0, 1] ** 2 + Y[1, 0] ** 2 + Y[1, 1] ** 2)
 
 
-@njit(cache=True)
+@_internal
 def _best_node(frames):
     """Interior node j maximising the worst conditioning of every U the count relies on.
 
@@ -274,7 +275,7 @@ def _best_node(frames):
     return node
 
 
-@njit(cache=True)
+@_internal
 def _impedance(Y):
     """Z = V U^-1 (2 x 2)."""
     det = Y[0, 0] * Y[1, 1] - Y[0, 1] * Y[1, 0]
@@ -283,7 +284,7 @@ def _impedance(Y):
             Y[3, 0] * i00 + Y[3, 1] * i10, Y[3, 0] * i01 + Y[3, 1] * i11)
 
 
-@njit(cache=True)
+@_internal
 def _match(frames, j, A):
     """Fill A with [[U_L, -U_R], [V_L, V_R]] at node j."""
     for r in range(4):
@@ -293,7 +294,7 @@ def _match(frames, j, A):
             A[r, c + 2] = s * frames[1, j, r, c]
 
 
-@njit(cache=True)
+@_internal
 def _det4(A):
     """Determinant of a 4 x 4 matrix by Gaussian elimination with partial pivoting (A destroyed)."""
     det = 1.0
@@ -314,6 +315,38 @@ def _det4(A):
             for c in range(k, 4):
                 A[r, c] -= f * A[k, c]
     return det
+
+
+@_internal
+def _null4(A):
+    """Unit null vector of a (numerically) singular 4 x 4 matrix: LU with complete pivoting."""
+    cols = np.arange(4)
+    for k in range(3):
+        p, q, big = k, k, -1.0
+        for r in range(k, 4):
+            for c in range(k, 4):
+                if abs(A[r, c]) > big:
+                    p, q, big = r, c, abs(A[r, c])
+        for c in range(4):
+            A[k, c], A[p, c] = A[p, c], A[k, c]
+        for r in range(4):
+            A[r, k], A[r, q] = A[r, q], A[r, k]
+        cols[k], cols[q] = cols[q], cols[k]
+        for r in range(k + 1, 4):
+            f = A[r, k] / A[k, k]
+            for c in range(k, 4):
+                A[r, c] -= f * A[k, c]
+    y = np.zeros(4)
+    y[3] = 1.0
+    for k in range(2, -1, -1):
+        acc = 0.0
+        for c in range(k + 1, 4):
+            acc += A[k, c] * y[c]
+        y[k] = -acc / A[k, k]
+    out = np.empty(4)
+    for k in range(4):
+        out[cols[k]] = y[k]
+    return out / math.sqrt(np.sum(out**2))
 
 
 @njit(cache=True)
@@ -379,8 +412,7 @@ def piece_displacements(omega, lam, ell, e, starts, left, right):
     j = _best_node(frames)
     A = np.empty((4, 4))
     _match(frames, j, A)
-    _, _, vt = np.linalg.svd(A)
-    null = vt[3]
+    null = _null4(A)
     states = np.empty((m + 1, 4))
     c = null[:2].copy()
     for i in range(j, -1, -1):
