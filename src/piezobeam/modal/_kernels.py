@@ -94,6 +94,13 @@ def _matmul(A, B, out):
 
 
 @_internal
+def _copy(src, dst):
+    for i in range(4):
+        for j in range(4):
+            dst[i, j] = src[i, j]
+
+
+@_internal
 def _member(first, stop, sw, lam, ell, e, tf, tb, kl, kr, P, W):
     """Transfer matrices of the member made of pieces first..stop-1, and its end blocks.
 
@@ -105,20 +112,17 @@ def _member(first, stop, sw, lam, ell, e, tf, tb, kl, kr, P, W):
     a uniform member; for one of several pieces, from det B (positive at omega = 0, it
     changes sign at each), the mesh keeping such a member below its second.
     """
-    tf[:, :] = 0.0
-    W[:, :] = 0.0
-    for i in range(4):
-        tf[i, i] = 1.0
-        W[i, i] = 1.0
-    for p in range(first, stop):
+    _piece(sw * lam[first], ell[first], e[first], tf)
+    _copy(tf, W)
+    for p in range(first + 1, stop):
         _piece(sw * lam[p], ell[p], e[p], P)
         _matmul(P, tf, tb)
-        tf[:, :] = tb
+        _copy(tb, tf)
         _matmul(W, P, tb)
-        W[:, :] = tb
+        _copy(tb, W)
     for i in range(4):
         for j in range(4):
-            tb[i, j] = W[i, j] * (1.0 if (i + j) % 2 == 0 else -1.0)
+            tb[i, j] = W[i, j] if (i + j) % 2 == 0 else -W[i, j]
     a00, a01, a10, a11 = tf[0, 0], tf[0, 1], tf[1, 0], tf[1, 1]
     b00, b01, b10, b11 = tf[0, 2], tf[0, 3], tf[1, 2], tf[1, 3]
     d00, d01, d10, d11 = tf[2, 2], tf[2, 3], tf[3, 2], tf[3, 3]
@@ -343,10 +347,11 @@ def _null4(A):
         for c in range(k + 1, 4):
             acc += A[k, c] * y[c]
         y[k] = -acc / A[k, k]
+    norm = math.sqrt(y[0] ** 2 + y[1] ** 2 + y[2] ** 2 + y[3] ** 2)
     out = np.empty(4)
     for k in range(4):
-        out[cols[k]] = y[k]
-    return out / math.sqrt(np.sum(out**2))
+        out[cols[k]] = y[k] / norm
+    return out
 
 
 @njit(cache=True)
@@ -414,7 +419,7 @@ def piece_displacements(omega, lam, ell, e, starts, left, right):
     _match(frames, j, A)
     null = _null4(A)
     states = np.empty((m + 1, 4))
-    c = null[:2].copy()
+    c = np.array([null[0], null[1]])
     for i in range(j, -1, -1):
         if i < j:
             R = rfac[0, i]
@@ -422,7 +427,7 @@ def piece_displacements(omega, lam, ell, e, starts, left, right):
             c[0], c[1] = (c[0] - R[0, 1] * c1) / R[0, 0], c1
         for r in range(4):
             states[i, r] = frames[0, i, r, 0] * c[0] + frames[0, i, r, 1] * c[1]
-    c = null[2:].copy()
+    c = np.array([null[2], null[3]])
     for i in range(j + 1, m + 1):
         R = rfac[1, i - 1]  # backward sweep: Tb Y_i = Y_(i-1) R_(i-1)
         c1 = c[1] / R[1, 1]
@@ -430,19 +435,21 @@ def piece_displacements(omega, lam, ell, e, starts, left, right):
         for r in range(4):
             s = 1.0 if r < 2 else -1.0  # the right part's force is minus the left part's
             states[i, r] = s * (frames[1, i, r, 0] * c[0] + frames[1, i, r, 1] * c[1])
-    states /= math.sqrt(np.sum(states[:, :2] ** 2))
+    norm = 0.0
+    for i in range(m + 1):
+        norm += states[i, 0] ** 2 + states[i, 1] ** 2
+    norm = math.sqrt(norm)
     out = np.empty((lam.size + 1, 2))
     P = np.empty((4, 4))
-    s = np.empty((4, 1))
-    t = np.empty((4, 1))
     sw = math.sqrt(omega)
     for i in range(m):
-        for r in range(4):
-            s[r, 0] = states[i, r]
+        s0, s1, s2, s3 = states[i, 0], states[i, 1], states[i, 2], states[i, 3]
         for p in range(starts[i], starts[i + 1]):
-            out[p, 0], out[p, 1] = s[0, 0], s[1, 0]
+            out[p, 0], out[p, 1] = s0 / norm, s1 / norm
             _piece(sw * lam[p], ell[p], e[p], P)
-            _matmul(P, s, t)
-            s[:, :] = t
-    out[lam.size, 0], out[lam.size, 1] = states[m, 0], states[m, 1]
+            s0, s1, s2, s3 = (P[0, 0] * s0 + P[0, 1] * s1 + P[0, 2] * s2 + P[0, 3] * s3,
+                              P[1, 0] * s0 + P[1, 1] * s1 + P[1, 2] * s2 + P[1, 3] * s3,
+                              P[2, 0] * s0 + P[2, 1] * s1 + P[2, 2] * s2 + P[2, 3] * s3,
+                              P[3, 0] * s0 + P[3, 1] * s1 + P[3, 2] * s2 + P[3, 3] * s3)
+    out[lam.size, 0], out[lam.size, 1] = states[m, 0] / norm, states[m, 1] / norm
     return out

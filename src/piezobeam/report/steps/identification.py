@@ -1,7 +1,8 @@
 """Step 8: identification round trip on synthetic measurements (section 5).
 
 Synthetic versions of the paper's two measurements -- amplitude against voltage at the
-first natural frequency (Fig. 3) and the second-resonance backbone (Fig. 4) -- are made
+first natural frequency (Fig. 3) and the second-resonance backbone (Fig. 4) -- and a
+frequency sweep through the first resonance (which fixes the sign of E_c^(2)) are made
 from the system with a known noise level, written to and read back from the measurement
 CSV format, and fitted from a perturbed start.  A second fit of all four non-linear
 parameters reports which of them such data can determine (section 7: E_c^(1) and d31^(1)
@@ -25,15 +26,21 @@ LABELS = {"youngs_modulus_1": "E_c^(1)", "youngs_modulus_2": "E_c^(2)", "d31_1":
 
 
 def _measurements(ctx, truth):
-    """The two synthetic curves, after a round trip through the measurement CSV format."""
+    """The three synthetic curves, after a round trip through the measurement CSV format."""
     from ...identify import read_csv, synthesize, write_csv
 
     s = ctx.settings
     voltages = np.linspace(0.05 * s.voltages[1], s.voltages[1], s.identify_points)
     modal = ctx.modes(truth)
+    f1 = modal.frequencies_hz[0]
+    # At f1 itself eps1 enters the balance only squared; a sweep through the resonance
+    # fixes its sign (softening or hardening).
+    sweep_f = np.linspace(0.99 * f1, 1.01 * f1, s.identify_points)
     curves = [synthesize(truth, voltages, noise=s.identify_noise, seed=1, label="amplitude at f1", modal=modal),
               synthesize(truth, voltages, kind="backbone", mode=2, noise=s.identify_noise, seed=2,
-                         label="second-resonance backbone", modal=modal)]
+                         label="second-resonance backbone", modal=modal),
+              synthesize(truth, 0.2 * s.voltages[1], sweep_f, kind="sweep", noise=s.identify_noise, seed=3,
+                         label="sweep through the first resonance", modal=modal)]
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "measurements.csv"
         write_csv(path, curves)
@@ -50,17 +57,19 @@ def _fits(ctx, truth, curves, material):
 
 
 def _figure(ctx, result, analysis, curves):
-    fig, axes = new_figure(1, 3, width=13.0, height=3.9)
-    for ax, curve in zip(axes[:2], curves):
+    fig, axes = new_figure(1, 4, width=16.0, height=3.9)
+    for ax, curve in zip(axes[:3], curves):
         val = result.validate(curve)
         limit = ctx.amplitude_limit(result.system, (curve.mode or 1) - 1)
-        ax.plot(curve.voltage, curve.amplitude * 1e3, "o", ms=3, color="k", label="synthetic data")
+        sweep = curve.kind == "sweep"
+        abscissa = curve.frequency_hz if sweep else curve.voltage
+        ax.plot(abscissa, curve.amplitude * 1e3, "o", ms=3, color="k", label="synthetic data")
         model = np.asarray(val.model_amplitude, float)
         model = model if model.ndim == 2 else model[:, None]
         for b in range(model.shape[1]):
             ax.plot(val.model_abscissa, model[:, b] * 1e3, color="C0", lw=1,
                     label="fitted model" if b == 0 else None)
-        ax.set_xlabel("voltage amplitude U0 (V)")
+        ax.set_xlabel("frequency (Hz)" if sweep else "voltage amplitude U0 (V)")
         ax.set_ylabel("amplitude (mm)")
         ax.set_title(curve.label or curve.kind, fontsize=9)
         ax.set_ylim(0, 1.3 * np.nanmax(curve.amplitude) * 1e3)
@@ -69,13 +78,13 @@ def _figure(ctx, result, analysis, curves):
     sv = np.asarray(analysis.singular_values, float)
     tol = analysis.rank_tolerance * sv.max()
     colors = ["C2" if c.determined else "C3" for c in analysis.combinations]
-    axes[2].bar(np.arange(1, sv.size + 1), np.maximum(sv, 1e-3 * tol), color=colors)
-    axes[2].axhline(tol, color="k", ls="--", lw=0.8, label="rank tolerance")
-    axes[2].set_yscale("log")
-    axes[2].set_xlabel("direction in parameter space (green: determined)")
-    axes[2].set_ylabel("singular value of the scaled Jacobian")
-    axes[2].set_title("identifiability of E_c^(1), E_c^(2), d31^(1), d31^(2)", fontsize=9)
-    axes[2].legend(fontsize=7)
+    axes[3].bar(np.arange(1, sv.size + 1), np.maximum(sv, 1e-3 * tol), color=colors)
+    axes[3].axhline(tol, color="k", ls="--", lw=0.8, label="rank tolerance")
+    axes[3].set_yscale("log")
+    axes[3].set_xlabel("direction in parameter space (green: determined)")
+    axes[3].set_ylabel("singular value of the scaled Jacobian")
+    axes[3].set_title("identifiability of E_c^(1), E_c^(2), d31^(1), d31^(2)", fontsize=9)
+    axes[3].legend(fontsize=7)
     return fig
 
 
@@ -110,7 +119,7 @@ def identification(ctx) -> StepOutput:
     missing = ", ".join(LABELS[n] for n in analysis.not_identifiable) or "none"
     if {"youngs_modulus_1", "d31_1"} <= set(analysis.not_identifiable):
         missing += " (the paper's section 7: the symmetric set-up cannot separate E_c^(1) from d31^(1))"
-    sentence = ("From {n_points} synthetic points (Figs. 3 and 4, {noise_percent:g} % noise, read back from the "
+    sentence = ("From {n_points} synthetic points (Figs. 3 and 4 and a sweep through the first resonance, {noise_percent:g} % noise, read back from the "
                 "measurement CSV format) and a start {e2_start_percent:+.0f} % / {d2_start_percent:+.0f} % off, "
                 "the fit recovers E_c^(2) within {e2_error_percent:+.2f} % (standard error "
                 "{e2_stderr_percent:.2g} %) and d31^(2) within {d2_error_percent:+.2f} % ({d2_stderr_percent:.2g} %), "
