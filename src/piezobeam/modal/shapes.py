@@ -36,15 +36,15 @@ _NEGLIGIBLE = 1e-8
 
 @dataclass(frozen=True, eq=False)
 class ShapeTable:
-    """Per-mode, per-member coefficients of the eigenfunctions.
+    """Per-mode, per-piece coefficients of the eigenfunctions.
 
     Attributes
     ----------
-    x : ndarray, shape (M + 1,)
-        Member ends, m.
-    nu : ndarray, shape (k, M)
-        lambda L of each member at each mode's frequency.
-    coefficients : ndarray, shape (k, M, 4)
+    x : ndarray, shape (p + 1,)
+        Piece ends, m.
+    nu : ndarray, shape (k, p)
+        lambda L of each piece at each mode's frequency.
+    coefficients : ndarray, shape (k, p, 4)
         In the exponential basis where ``nu >= NU_SWITCH``, the Krylov basis elsewhere.
     """
 
@@ -57,7 +57,7 @@ class ShapeTable:
         return self.nu.shape[0]
 
     def evaluate(self, x, derivative: int = 0) -> np.ndarray:
-        """d^n Phi_k / dx^n at points x, shape (k, len(x)); x at a joint belongs to the right member."""
+        """d^n Phi_k / dx^n at points x, shape (k, len(x)); x at a joint belongs to the right piece."""
         x = np.atleast_1d(np.asarray(x, float))
         m = np.clip(np.searchsorted(self.x, x, side="right") - 1, 0, self.x.size - 2)
         length = self.x[m + 1] - self.x[m]
@@ -66,6 +66,10 @@ class ShapeTable:
         coef = self.coefficients[:, m]
         value = _combine(nu, xi, coef, derivative)
         return value / length**derivative
+
+    def first(self, n: int) -> "ShapeTable":
+        """The first n modes."""
+        return ShapeTable(self.x, self.nu[:n], self.coefficients[:n])
 
     def concatenate(self, other: "ShapeTable") -> "ShapeTable":
         return ShapeTable(self.x, np.concatenate([self.nu, other.nu]),
@@ -86,8 +90,8 @@ def _combine(nu, xi, coef, derivative):
     return out
 
 
-def _member_coefficients(nu, ends):
-    """Coefficients (k, M, 4) from member end data (w0, w_xi(0), w1, w_xi(1)), shape (k, M, 4)."""
+def _piece_coefficients(nu, ends):
+    """Coefficients (k, p, 4) from piece end data (w0, w_xi(0), w1, w_xi(1)), shape (k, p, 4)."""
     coef = np.empty(ends.shape)
     small = nu < NU_SWITCH
     if np.any(small):
@@ -150,7 +154,7 @@ def elastic_shapes(mesh: Mesh, omega) -> ShapeTable:
     omega = np.asarray(omega, float)
     nu = mesh.wavenumbers(omega)
     ends = mesh.piece_ends(omega)
-    return _finish(ShapeTable(mesh.x, nu, _member_coefficients(nu, ends)), mesh)
+    return _finish(ShapeTable(mesh.x, nu, _piece_coefficients(nu, ends)), mesh)
 
 
 def rigid_shapes(mesh: Mesh) -> ShapeTable:

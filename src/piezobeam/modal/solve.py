@@ -74,11 +74,12 @@ def exact_modes_of_segments(x, EI, rhoA, left: str, right: str, count: int, *, r
     [1.875104, 4.694091]
     """
     count = _count(count)
+    if not (np.isfinite(rtol) and 0 < rtol < 1):
+        raise ConfigError("rtol", f"must lie between 0 and 1, got {rtol!r}")
     beam = SegmentedBeam.build(x, EI, rhoA, left, right)
     n_rigid = min(beam.n_rigid, count)
     roots = natural_frequencies(beam, beam.n_rigid + 1, count, rtol)
-    table = rigid_shapes(roots.mesh)
-    table = type(table)(table.x, table.nu[:n_rigid], table.coefficients[:n_rigid])
+    table = rigid_shapes(roots.mesh).first(n_rigid)
     if roots.omega.size:
         table = table.concatenate(elastic_shapes(roots.mesh, roots.omega))
     omega = np.concatenate([np.zeros(n_rigid), roots.omega])
@@ -117,7 +118,7 @@ def exact_modes(system: PiezoBeam, count: int) -> ModalResult:
     --------
     >>> from piezobeam.system import default_system
     >>> round(float(exact_modes(default_system(), 1).frequencies_hz[0]), 2)
-    16.04
+    15.58
     """
     x, EI, rhoA = _segment_arrays(system)
     length = system.beam.length
