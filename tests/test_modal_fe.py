@@ -29,8 +29,10 @@ def hermite_eigenvalues(x, EI, rhoA, left, right, per_segment, count):
         h = nodes[e + 1] - nodes[e]
         k = EI[s] / h**3 * np.array([[12, 6 * h, -12, 6 * h], [6 * h, 4 * h * h, -6 * h, 2 * h * h],
                                      [-12, -6 * h, 12, -6 * h], [6 * h, 2 * h * h, -6 * h, 4 * h * h]])
-        m = rhoA[s] * h / 420 * np.array([[156, 22 * h, 54, -13 * h], [22 * h, 4 * h * h, 13 * h, -3 * h * h],
-                                          [54, 13 * h, 156, -22 * h], [-13 * h, -3 * h * h, -22 * h, 4 * h * h]])
+        m = rhoA[s] * h / 420 * np.array([[156, 22 * h, 54, -13 * h],
+                                          [22 * h, 4 * h * h, 13 * h, -3 * h * h],
+                                          [54, 13 * h, 156, -22 * h],
+                                          [-13 * h, -3 * h * h, -22 * h, 4 * h * h]])
         K[2 * e:2 * e + 4, 2 * e:2 * e + 4] += k
         M[2 * e:2 * e + 4, 2 * e:2 * e + 4] += m
     drop = list(FIXED[left]) + [ndof - 2 + d for d in FIXED[right]]

@@ -39,10 +39,13 @@ _TABLE_ROWS = 12
               show_default=True, help="Relative change of the fundamental over 5 periods that counts as settled.")
 @click.option("--convention", type=click.Choice(["consistent", "paper"]), default=None,
               help="Read the non-linear parameters under this convention (default: the file's).")
+@click.option("--start", type=click.Choice(["rest", "harmonic-balance"]), default="rest", show_default=True,
+              help="Initial state: at rest, or each mode on its lowest stable single-harmonic steady "
+                   "state (settles in fewer periods).")
 @json_option
 @plot_option
 def command(file, frequency, voltage, point, modes, basis, periods, sweep_range, rate, tol, convention,
-            as_json, plot_path):
+            start, as_json, plot_path):
     """Integrate the N-mode model under U0 cos(Omega t) until it is periodic, or sweep.
 
     Prints the fundamental-harmonic amplitude at the point, the peak |w| over a period and
@@ -63,7 +66,7 @@ def command(file, frequency, voltage, point, modes, basis, periods, sweep_range,
         if rate is not None:
             raise PiezobeamError("--rate applies to --sweep only")
         hz = f1 if frequency is None else frequency
-        _steady(model, x, hz, voltage, periods, tol, context, as_json, plot_path)
+        _steady(model, x, hz, voltage, periods, tol, start, context, as_json, plot_path)
 
 
 def _point(system, point) -> float:
@@ -97,11 +100,13 @@ def _header(context) -> str:
             f"(first natural frequency {context['natural_frequency_hz']:.6g} Hz)")
 
 
-def _steady(model, x, hz, voltage, periods, tol, context, as_json, plot_path) -> None:
-    from ..integrate import simulate
+def _steady(model, x, hz, voltage, periods, tol, start, context, as_json, plot_path) -> None:
+    from ..integrate import harmonic_balance_start, simulate
 
+    initial = harmonic_balance_start(model, hz, voltage) if start == "harmonic-balance" else None
     with progress(100, "time integration", enabled=not as_json) as advance:
-        result = simulate(model, x, hz, voltage, periods=periods, tol=tol, progress=_reporter(advance))
+        result = simulate(model, x, hz, voltage, periods=periods, tol=tol, initial=initial,
+                          progress=_reporter(advance))
     if not result.success:
         raise SolverError(f"the response diverged at {hz:g} Hz, {voltage:g} V: {result.message[()]}")
     if plot_path is not None:

@@ -88,7 +88,7 @@ class ModalResult:
         Returns
         -------
         ndarray, shape (count, len(x))
-            d^n Phi_k / dx^n, units kg^-1/2 m^(-1/2 - n); int rho_A Phi_i Phi_j dx = delta_ij.
+            d^n Phi_k / dx^n in kg^-1/2 m^-n, with int rho_A Phi_i Phi_j dx = delta_ij.
 
         Examples
         --------
@@ -104,9 +104,17 @@ class ModalResult:
         return self._table.evaluate(x, derivative)
 
     def mode_count_below(self, omega) -> np.ndarray:
-        """Natural frequencies strictly below omega (rad/s), rigid modes included.
+        """Natural frequencies strictly below omega, rigid modes included.
 
-        The Wittrick-Williams count J0 + s{K(omega)}; ``omega`` may be an array.
+        The Wittrick-Williams count J0 + s{K(omega)}, independent of the computed modes.
+
+        Parameters
+        ----------
+        omega : float or array_like, rad/s
+
+        Returns
+        -------
+        ndarray of int, shape of omega
         """
         return self._beam.count_below(omega)
 

@@ -1,17 +1,17 @@
-"""Eigenfunctions: null vectors of K(omega_k), the field in each member, normalisation, sign.
+"""Eigenfunctions: the field in each uniform piece, normalisation, sign, rigid-body modes.
 
-Within member m (x_m <= x <= x_m+1, xi = (x - x_m) / L_m) the eigenfunction is eq. (23)
+Within piece p (x_p <= x <= x_p+1, xi = (x - x_p) / L_p) the eigenfunction is eq. (23)
 written in a stable basis (see :mod:`.member`):
 
 * nu >= NU_SWITCH: Phi = a1 cos nu xi + a2 sin nu xi + a3 e^(-nu xi) + a4 e^(-nu (1 - xi)),
 * nu <  NU_SWITCH: Phi = c1 G1 + c2 G2 + c3 G3 + c4 G4 (Krylov functions, Cauchy data at xi = 0),
 
-with the coefficients fixed by the member's end displacements and slopes, taken from the
-null vector of the global dynamic stiffness at omega_k (:func:`._kernels.piece_displacements`).  Rigid-body modes use the
-Krylov form with nu = 0 (G = 1, xi, xi^2/2, xi^3/6).
+with the coefficients fixed by the piece's end displacements and slopes, which come from
+the null vector of the dynamic stiffness at omega_k (:func:`._kernels.piece_displacements`).
+Rigid-body modes use the Krylov form with nu = 0 (G = 1, xi, xi^2/2, xi^3/6).
 
-Normalisation: int rho_A Phi_k^2 dx = 1 (Gauss-Legendre per member; every member spans
-at most half a wavelength, so 16 points are exact to rounding).  Sign: at the right end
+Normalisation: int rho_A Phi_k^2 dx = 1 (Gauss-Legendre per piece; no piece spans more
+than half a wavelength, so 16 points are exact to rounding).  Sign: at the right end
 x = l the first of the two derivatives of Phi the support leaves free (free: Phi, Phi';
 pinned: Phi', Phi'''; sliding: Phi, Phi''; clamped: Phi'', Phi''') that is not
 negligible (above 1e-8 of the other, derivatives scaled by the local wavenumber) is
@@ -77,7 +77,7 @@ class ShapeTable:
 
 
 def _combine(nu, xi, coef, derivative):
-    """sum_j coef_j basis_j(xi)^(derivative) in the basis each (mode, member) uses."""
+    """sum_j coef_j basis_j(xi)^(derivative) in the basis each (mode, piece) uses."""
     small = nu < NU_SWITCH
     out = np.empty(nu.shape)
     if np.any(small):
