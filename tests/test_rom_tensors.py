@@ -133,3 +133,23 @@ def test_shape_values_reject_points_off_the_beam():
     assert rom.shape_values(np.array([0.0, 0.4])).shape == (1, 2)
     with pytest.raises(PiezobeamError, match="outside the beam"):
         rom.shape_values(np.array([0.5]))
+
+
+@pytest.mark.parametrize("name", list(SYSTEMS))
+def test_n_mode_model_restricted_to_one_mode_is_the_single_mode_model(name):
+    """The 4-mode model on shape function k alone has exactly eq. (26)'s coefficients."""
+    from piezobeam.hb import SingleModeOscillator
+
+    system = SYSTEMS[name]
+    full = reduced_model(system, modes=range(4))
+    for k in range(4):
+        one = reduced_model(system, modes=(k,))
+        sub = full.restrict([k])
+        for field in ("mass", "damping", "stiffness", "forcing", "quadratic", "cubic",
+                      "parametric_linear", "parametric_quadratic"):
+            a, b = getattr(sub, field), getattr(one, field)
+            np.testing.assert_allclose(a, b, rtol=1e-9, atol=1e-12 * max(np.abs(b).max(), 1e-300))
+        osc_full = SingleModeOscillator.from_model(full, mode=k)
+        osc_one = SingleModeOscillator.from_model(one)
+        for coef in ("m", "d", "c", "eps1", "f", "g", "q", "h"):
+            assert getattr(osc_full, coef) == pytest.approx(getattr(osc_one, coef), rel=1e-9, abs=1e-300)

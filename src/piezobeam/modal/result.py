@@ -40,6 +40,11 @@ class SegmentData:
 class ModalResult:
     """Natural frequencies and mass-normalised eigenfunctions of the segmented beam.
 
+    Each eigenfunction is signed by a fixed rule: at the right end, the first of the two
+    derivatives the support leaves free (free: Phi, Phi'; pinned: Phi', Phi''';
+    sliding: Phi, Phi''; clamped: Phi'', Phi''') that is not negligible is positive --
+    for the clamped-free beam a positive tip deflection.
+
     Attributes
     ----------
     frequencies_hz : ndarray, shape (count,)

@@ -44,22 +44,26 @@ def _upper_guess(beam: SegmentedBeam, n: int) -> float:
 def _grid(beam: SegmentedBeam, n: int):
     """A mesh and frequencies (uniform in sqrt(omega)) whose last count reaches n.
 
+    The grid spans the upper bound of :func:`_upper_guess`; it is then cut after the first
+    point that counts n modes, and the mesh rebuilt for that frequency (the bound can be
+    far too high when one segment is much stiffer or lighter than the rest).
+
     Returns
     -------
     work : Mesh
         Members of nu <= pi at the top of the grid.
-    grid, counts : ndarray, shape (3 n + 8,)
+    grid, counts : ndarray, shape (g,)
     evaluations : int
     """
     hi = _upper_guess(beam, n)
     evaluations = 0
     while True:
-        work = beam.mesh(hi)
         s = np.linspace(0.0, np.sqrt(hi), 3 * n + 9)[1:]
-        counts = work.evaluate(s * s).count
+        counts = beam.mesh(hi).evaluate(s * s).count
         evaluations += 1
         if counts[-1] >= n:
-            return work, s * s, counts, evaluations
+            top = int(np.searchsorted(counts, n, side="left"))
+            return beam.mesh(s[top] ** 2), s[:top + 1] ** 2, counts[:top + 1], evaluations
         hi *= 4.0
 
 

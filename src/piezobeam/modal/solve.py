@@ -139,6 +139,13 @@ def mode_count_below(system: PiezoBeam, omega) -> np.ndarray:
     -------
     ndarray of int, shape of omega
         Rigid-body modes (zero frequency) count as below any omega > 0.
+
+    Examples
+    --------
+    >>> import math
+    >>> from piezobeam.system import default_system
+    >>> int(mode_count_below(default_system(), 2 * math.pi * 300.0))  # modes below 300 Hz
+    3
     """
     x, EI, rhoA = _segment_arrays(system)
     return SegmentedBeam.build(x, EI, rhoA, system.beam.left, system.beam.right).count_below(omega)
