@@ -128,7 +128,8 @@ def test_bad_values_raise_piezobeam_errors(duffing_mode, command, args, needle):
 
 
 def test_main_prints_errors_without_traceback(duffing_mode, capsys):
-    main = pytest.importorskip("piezobeam.cli.main")
+    from piezobeam.cli import main
+
     code = main.main(["response", "--voltage", "1", "--point", "2 m"])
     err = capsys.readouterr().err
     assert code == 2 and err.startswith("error: point") and "Traceback" not in err

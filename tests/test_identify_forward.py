@@ -7,10 +7,9 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from piezobeam.hb import backbone, harmonic_balance
+from piezobeam.hb import SingleModeOscillator, backbone, harmonic_balance
 from piezobeam.identify import Curve, synthesize
-from piezobeam.identify.coefficients import (CoefficientTemplates, Coefficients, nonlinear_scalars,
-                                             scale_stiffness)
+from piezobeam.identify.coefficients import CoefficientTemplates, nonlinear_scalars, scale_stiffness
 from piezobeam.identify.forward import nearest_branch, peak_response, root_sensitivity
 from piezobeam.identify.parameters import ParameterSpace
 from piezobeam.identify.problem import Problem
@@ -64,10 +63,10 @@ def test_frequency_scale_changes_only_the_linear_stiffness(system, modal):
 
 
 def test_peak_matches_hb_backbone():
-    co = Coefficients(m=1.0, d=0.02, c=1.0, eps1=-0.1, f=1.0, g=0.3)
+    co = SingleModeOscillator(m=1.0, d=0.02, c=1.0, eps1=-0.1, f=1.0, g=0.3)
     U = np.array([0.002, 0.005, 0.01])
     a, w = peak_response(co, U)
-    ref = backbone(co.oscillator(), U, (0.8, 1.2), points=1000)
+    ref = backbone(co, U, (0.8, 1.2), points=1000)
     assert np.allclose(a, ref.peak_amplitude, rtol=1e-10)
     assert np.allclose(w, ref.peak_omega, rtol=1e-10)
     assert peak_response(co, np.array([0.0]))[0][0] == 0.0
@@ -82,13 +81,13 @@ def test_nearest_branch_prefers_stable_branches():
 
 @pytest.mark.parametrize("kind", ["balance", "peak"])
 def test_root_sensitivity_matches_finite_differences(kind):
-    co = Coefficients(m=1.0, d=0.02, c=1.0, eps1=-0.1, f=1.0, g=0.2)
+    co = SingleModeOscillator(m=1.0, d=0.02, c=1.0, eps1=-0.1, f=1.0, g=0.2)
     w, U = np.array([0.99, 1.0, 1.02]), np.array([0.002, 0.005, 0.01])
 
     def roots(k):
         if kind == "peak":
             return peak_response(k, U)[0] ** 2
-        states = harmonic_balance(k.oscillator(), w, U)
+        states = harmonic_balance(k, w, U)
         return states.amplitude[:, 0] ** 2
 
     dX = root_sensitivity(kind, co, roots(co), w, U)

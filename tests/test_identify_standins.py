@@ -101,15 +101,15 @@ def test_cantilever_modes_are_mass_normalised_and_clamped():
 
 
 def test_duffing_solver_satisfies_the_balance_and_agrees_with_hb():
-    from piezobeam.identify.coefficients import Coefficients
+    from piezobeam.hb.oscillator import SingleModeOscillator
 
-    co = Coefficients(m=1.0, d=0.02, c=1.0, eps1=-0.1, f=1.0, g=0.2)
+    co = SingleModeOscillator(m=1.0, d=0.02, c=1.0, eps1=-0.1, f=1.0, g=0.2)
     amp, stable = duffing_solver(co, np.array([0.97, 1.0, 1.2]), np.array([0.02, 0.01, 0.01]))
     assert np.isfinite(amp[0]).sum() == 3 and stable[0].sum() == 2
     try:
         from piezobeam.hb import harmonic_balance
     except ImportError:
         return
-    states = harmonic_balance(co.oscillator(), np.array([0.97, 1.0, 1.2]), np.array([0.02, 0.01, 0.01]))
+    states = harmonic_balance(co, np.array([0.97, 1.0, 1.2]), np.array([0.02, 0.01, 0.01]))
     assert np.allclose(states.amplitude, amp, rtol=1e-8, equal_nan=True)
     assert np.array_equal(states.stable, stable)

@@ -27,7 +27,8 @@ def test_static_limit_and_no_overflow():
 @pytest.mark.parametrize("nu", [50.0, 800.0])
 def test_long_members_without_overflow(nu):
     """cosh(800) overflows in double precision; the scaled form needs no more than it."""
-    mp = pytest.importorskip("mpmath")
+    import mpmath as mp
+
     mp.mp.dps = 40
     x = mp.mpf(nu)
     c, s, C, S = mp.cos(x), mp.sin(x), mp.cosh(x), mp.sinh(x)

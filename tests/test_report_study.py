@@ -1,6 +1,7 @@
 """The paper's study on the default set-up with --quick: files, numbers, HTML, browser."""
 
 import json
+import os
 import shutil
 import tempfile
 import time
@@ -110,7 +111,7 @@ def test_html_is_self_contained(study):
 
 def test_study_reproduces_the_paper_qualitatively(summary):
     k = {name: s["keys"] for name, s in summary["steps"].items()}
-    assert k["modes"]["f1"] == pytest.approx(k["modes"]["paper_f1"], rel=0.02)
+    assert k["modes"]["f1"] == pytest.approx(k["modes"]["paper_f1"], rel=5e-4)  # 15.5775 vs 15.58 Hz
     assert k["coefficients"]["eps1_ratio"] == pytest.approx(0.5)
     assert k["coefficients"]["g_ratio"] == pytest.approx(-1.0)
     assert k["voltage"]["a_paper_mm"] < k["voltage"]["a_linear_mm"]
@@ -157,8 +158,10 @@ def _driver(profile: str):
 @pytest.mark.browser
 def test_report_renders_in_headless_chromium(study):
     if not (CHROMIUM.exists() and CHROMEDRIVER.exists()):
-        pytest.skip("chromium and chromedriver are not installed (apt-get install chromium chromium-driver)")
-    pytest.importorskip("selenium", reason="selenium is not installed (pip install selenium)")
+        message = "chromium and chromedriver are not installed (apt-get install chromium chromium-driver)"
+        if os.environ.get("CI"):
+            pytest.fail(f"{message}; .ci/run installs them")
+        pytest.skip(message)
     profile = tempfile.mkdtemp(prefix="piezobeam-chromium-")
     driver = _driver(profile)
     try:

@@ -153,3 +153,18 @@ def test_n_mode_model_restricted_to_one_mode_is_the_single_mode_model(name):
         osc_one = SingleModeOscillator.from_model(one)
         for coef in ("m", "d", "c", "eps1", "f", "g", "q", "h"):
             assert getattr(osc_full, coef) == pytest.approx(getattr(osc_one, coef), rel=1e-9, abs=1e-300)
+
+
+def test_peak_strain_agrees_with_finite_elements_at_resonance():
+    """Peak ceramic strain per unit p (inside the patch, one-sided at its edges) against FE."""
+    from piezobeam.fem import FEModel, fe_response
+
+    system = default_system()
+    rom = reduced_model(system, modes=(0,))
+    fe = fe_response(FEModel.from_system(system, elements=120), 15.5775, 1.0, 0.37)
+    p = fe.amplitude_m / abs(rom.shape_values(np.array([0.37]))[0, 0])
+    assert rom.peak_strain(np.array([p])) == pytest.approx(fe.peak_strain, rel=5e-3)
+    # the largest curvature of mode 1 in the patch is at its clamped-side edge, outer fibre
+    fibre = 0.5 * system.beam.thickness + system.patches[0].thickness
+    inside = rom.shape_values(np.array([system.patches[0].start + 1e-6]), 2)[0, 0]
+    assert rom.peak_strain(np.array([1.0])) == pytest.approx(fibre * abs(inside), rel=1e-4)

@@ -10,26 +10,38 @@ from piezobeam.system import (CONSISTENT, PAPER, Beam, Damping, Material, Patch,
 PIC = Material("P", 7790.0, 6.67e10, -2.1e-10, 3.1e9, -1.4e18, -3.7e-8, -0.036, 2.1e-8)
 
 
-def symbolic_law(layers, zn):
-    """H_L(kappa, U) by integrating (8) over z with sympy; layers: (z0, z1, b, mat, s)."""
-    k, U, z = sp.symbols("kappa U z", real=True)
+def symbolic_law(hb, hc, b, Eb, mat, faces):
+    """H_L(kappa, U) of a beam with a patch on ``faces``, integrated from (8) with sympy.
+
+    The layers, the field signs (E_z = +U/h_c on top, -U/h_c at the bottom) and the neutral
+    axis are set up here from the geometry alone, independently of piezobeam.system.
+    """
+    k, U, z, zn = sp.symbols("kappa U z z_n", real=True)
+    hb, hc, b = (sp.nsimplify(v) for v in (hb, hc, b))
+    E0, E1, E2 = (sp.nsimplify(v) for v in (mat.youngs_modulus, mat.youngs_modulus_1, mat.youngs_modulus_2))
+    g0, g1, g2, nu0 = (sp.nsimplify(v) for v in (mat.gamma0, mat.gamma1, mat.gamma2, mat.nu0))
+    layers = [(-hb / 2, hb / 2, sp.nsimplify(Eb), 0)]
+    if faces in ("top", "both"):
+        layers.append((hb / 2, hb / 2 + hc, E0, 1))
+    if faces in ("bottom", "both"):
+        layers.append((-hb / 2 - hc, -hb / 2, E0, -1))
+    axial = sum(E * b * sp.integrate(z - zn, (z, z0, z1)) for z0, z1, E, _ in layers)
+    zn_value = sp.solve(axial, zn)[0]
     total = 0
-    for z0, z1, b, m, s in layers:
-        S = -(z - zn) * k
+    for z0, z1, E, s in layers:
+        S = -(z - zn_value) * k
         if s == 0:
-            H = sp.Rational(1, 2) * sp.nsimplify(m.youngs_modulus) * S**2
+            H = E * S**2 / 2
         else:
-            E = s * U / sp.nsimplify(z1 - z0)
-            g0, g1, g2 = (sp.nsimplify(v) for v in (m.gamma0, m.gamma1, m.gamma2))
-            E0, E1, E2 = (sp.nsimplify(v) for v in (m.youngs_modulus, m.youngs_modulus_1, m.youngs_modulus_2))
-            H = (E0 * S**2 / 2 + E1 * S**3 / 3 + E2 * S**4 / 4 - g0 * S * E - g1 * S**2 * E / 2
-                 - g2 * S**3 * E / 3 - sp.nsimplify(m.nu0) * E**2 / 2)
-        total += sp.nsimplify(b) * sp.integrate(sp.expand(H), (z, sp.nsimplify(z0), sp.nsimplify(z1)))
+            Ez = s * U / hc
+            H = (E0 * S**2 / 2 + E1 * S**3 / 3 + E2 * S**4 / 4 - g0 * S * Ez - g1 * S**2 * Ez / 2
+                 - g2 * S**3 * Ez / 3 - nu0 * Ez**2 / 2)
+        total += b * sp.integrate(sp.expand(H), (z, z0, z1))
     poly = sp.Poly(sp.expand(total), k, U)
     a = np.zeros((5, 3))
     for (i, j), c in poly.terms():
         a[i, j] = float(c)
-    return a
+    return a, float(zn_value)
 
 
 def one_sided(faces="top", shift=0.0):
@@ -42,14 +54,10 @@ def one_sided(faces="top", shift=0.0):
 
 @pytest.mark.parametrize("faces", ["top", "bottom", "both"])
 def test_law_matches_symbolic_integration(faces):
-    system = one_sided(faces)
-    sec = section_at(system, 0.2)
-    zn = sec.neutral_axis
-    layers = [(l.z_bottom, l.z_top, l.width, l.material, l.field_sign) for l in sec.layers]
-    ref = symbolic_law(layers, sp.nsimplify(zn))
-    scale = np.abs(ref).max(axis=None)
+    sec = section_at(one_sided(faces), 0.2)
+    ref, zn = symbolic_law(0.003, 0.001, 0.025, 2.089e11, PIC, faces)
+    assert sec.neutral_axis == pytest.approx(zn, rel=1e-12, abs=1e-15)
     np.testing.assert_allclose(sec.law, ref, rtol=1e-9, atol=1e-12 * np.abs(ref[np.nonzero(ref)]).min())
-    assert scale > 0
 
 
 def test_neutral_axis_makes_axial_force_vanish():

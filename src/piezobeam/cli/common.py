@@ -16,7 +16,7 @@ from ..system import PiezoBeam, default_system, load
 from ..system.units import to_si
 
 __all__ = ["system_argument", "json_option", "plot_option", "resolve_system", "emit_json",
-           "quantity", "progress", "fail"]
+           "quantity", "progress"]
 
 
 def system_argument(f):
@@ -101,7 +101,3 @@ def progress(total: int, description: str, enabled: bool = True):
                   TimeRemainingColumn(), console=Console(stderr=True), transient=True) as bar:
         task = bar.add_task(description, total=total)
         yield lambda n=1: bar.advance(task, n)
-
-
-def fail(message: str) -> None:
-    raise PiezobeamError(message)

@@ -34,6 +34,10 @@ def main(argv=None) -> int:
     except PiezobeamError as err:
         click.echo(f"error: {err}", err=True)
         return 2
+    except OSError as err:  # a file that cannot be read or written (--plot, --out, ...)
+        where = f"{err.filename}: " if err.filename else ""
+        click.echo(f"error: {where}{err.strerror or err}", err=True)
+        return 2
     except click.exceptions.Abort:
         click.echo("aborted", err=True)
         return 130

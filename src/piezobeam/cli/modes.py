@@ -11,7 +11,7 @@ __all__ = ["command"]
 
 @click.command("modes")
 @system_argument
-@click.option("--count", "-n", type=click.IntRange(min=1), default=5, show_default=True,
+@click.option("--count", "-n", type=click.IntRange(1, 1000), default=5, show_default=True,
               help="Number of modes (a positive integer; rigid-body modes included).")
 @json_option
 @plot_option

@@ -70,10 +70,7 @@ def command(file, frequency, voltage, point, modes, basis, periods, sweep_range,
 
 
 def _point(system, point) -> float:
-    x = system.default_point if point is None else point
-    if not 0.0 <= x <= system.beam.length:
-        raise PiezobeamError(f"--point: {x:g} m lies outside the beam (0 to {system.beam.length:g} m)")
-    return x
+    return system.check_point(system.default_point if point is None else point, "--point")
 
 
 def _first_frequency(model) -> float:

@@ -20,6 +20,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from . import _plot
+from ._view import StatesView
 from .stability import is_stable
 from .balance import phase_of
 from .steady import SteadyStates, harmonic_balance
@@ -211,7 +212,7 @@ def response_curve(osc, voltage, amplitudes):
 
 
 @dataclass(frozen=True, eq=False)
-class FrequencyResponse:
+class FrequencyResponse(StatesView):
     """Steady states over a frequency band at one voltage, all branches (paper section 4.3).
 
     Attributes
@@ -249,21 +250,6 @@ class FrequencyResponse:
     def frequency_hz(self) -> np.ndarray:
         return self.states.omega / (2 * np.pi)
 
-    @property
-    def amplitude(self) -> np.ndarray:
-        """|Phi(x)| A of every branch, shape (N, 5)."""
-        return self.states.amplitude_at_point
-
-    @property
-    def peak_strain(self) -> np.ndarray:
-        return self.states.peak_strain
-
-    @property
-    def extrapolated(self) -> np.ndarray:
-        """True where a steady state's peak strain exceeds ``strain_limit``, shape (N, 5)."""
-        with np.errstate(invalid="ignore"):
-            return self.peak_strain > self.strain_limit
-
     def plot(self, ax=None):
         """Draw the response curve (stable solid, unstable dashed) and the jumps.
 
@@ -284,13 +270,7 @@ class FrequencyResponse:
                         arrowprops=dict(arrowstyle="->", color="C3", lw=1))
         ax.set_xlim(self.frequency_hz[0], self.frequency_hz[-1])
         ax.set_ylim(bottom=0)
-        ax.set_xlabel("excitation frequency (Hz)")
-        ax.set_ylabel(self.amplitude_label)
-        _plot.shade_extrapolated(ax, _plot.amplitude_limit(
-            self.strain_limit, self.states.strain_per_unit_p, self.states.shape_at_point),
-            self.strain_limit)
-        ax.legend(loc="best", fontsize="small")
-        return ax
+        return self._finish_plot(ax, "excitation frequency (Hz)")
 
 
 def frequency_response(osc, voltage, omega_band, *, points=400, shape_at_point=1.0,

@@ -54,15 +54,7 @@ class ModeOscillator:
 
 
 def _check_point(system, point):
-    x = system.default_point if point is None else point
-    try:
-        x = float(x)
-    except (TypeError, ValueError):
-        raise PiezobeamError(f"point: expected a position in m, got {point!r}") from None
-    length = system.beam.length
-    if not math.isfinite(x) or not 0 <= x <= length:
-        raise PiezobeamError(f"point: {x:g} m lies outside the beam (0 to {length:g} m)")
-    return x
+    return system.check_point(system.default_point if point is None else point)
 
 
 def mode_oscillator(system, mode=0, point=None, *, basis="piezo", modal=None) -> ModeOscillator:

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _plot
+from ._view import StatesView
 from .balance import phase_of
 from .stability import is_stable
 from .steady import SteadyStates, harmonic_balance
@@ -53,7 +54,7 @@ def voltage_curve(osc, omega, amplitudes):
 
 
 @dataclass(frozen=True, eq=False)
-class AmplitudeVoltage:
+class AmplitudeVoltage(StatesView):
     """Steady amplitude against voltage amplitude at one excitation frequency.
 
     Attributes
@@ -86,22 +87,8 @@ class AmplitudeVoltage:
         return float(self.states.omega.flat[0])
 
     @property
-    def amplitude(self) -> np.ndarray:
-        """|Phi(x)| A of every branch, shape (V, 5)."""
-        return self.states.amplitude_at_point
-
-    @property
     def linear_amplitude_at_point(self) -> np.ndarray:
         return abs(self.states.shape_at_point) * self.linear_amplitude
-
-    @property
-    def peak_strain(self) -> np.ndarray:
-        return self.states.peak_strain
-
-    @property
-    def extrapolated(self) -> np.ndarray:
-        with np.errstate(invalid="ignore"):
-            return self.peak_strain > self.strain_limit
 
     def plot(self, ax=None):
         """Non-linear branches (stable solid, unstable dashed) beside the linear prediction.
@@ -118,14 +105,8 @@ class AmplitudeVoltage:
         ax.set_xlim(0, np.nanmax(self.voltage))
         ax.set_ylim(0, 1.1 * np.nanmax(np.concatenate([
             s * self.curve_amplitude[np.isfinite(self.curve_voltage)], [np.nanmax(self.amplitude)]])))
-        ax.set_xlabel("voltage amplitude U0 (V)")
-        ax.set_ylabel(self.amplitude_label)
         ax.set_title(f"f = {self.omega / _plot.TWO_PI:.4g} Hz", fontsize="medium")
-        _plot.shade_extrapolated(ax, _plot.amplitude_limit(
-            self.strain_limit, self.states.strain_per_unit_p, self.states.shape_at_point),
-            self.strain_limit)
-        ax.legend(loc="best", fontsize="small")
-        return ax
+        return self._finish_plot(ax, "voltage amplitude U0 (V)")
 
 
 def amplitude_vs_voltage(osc, omega, voltages, *, shape_at_point=1.0,

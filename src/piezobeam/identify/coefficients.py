@@ -10,7 +10,10 @@ affine in the four non-linear material scalars of the fitted material,
 f do not depend on mu at all.  :class:`CoefficientTemplates` builds that affine map once
 from five calls of :func:`piezobeam.rom.reduced_model` with the modes computed once
 (``modal=``), after which one evaluation costs microseconds.  Damping is d = alpha m +
-beta c (eq. 28).
+beta c (eq. 28).  The coefficients of one mode are a
+:class:`piezobeam.hb.SingleModeOscillator` (validated: m, c > 0, d >= 0, all finite);
+:meth:`CoefficientTemplates.values` gives the same numbers as plain arrays, without that
+check, for finite differences that may step slightly outside the admissible set.
 
 A *frequency scale* s multiplies the linear stiffness, c -> s^2 c, leaving the forcing and
 the non-linear terms unchanged.  :func:`scale_stiffness` realises it on a system: E_b and
@@ -25,37 +28,13 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from ..hb.oscillator import SingleModeOscillator
 from ..system import Material, PiezoBeam
 
-__all__ = ["Coefficients", "CoefficientTemplates", "nonlinear_scalars", "scale_material",
-           "scale_stiffness", "MATERIAL_PARAMETERS"]
+__all__ = ["CoefficientTemplates", "nonlinear_scalars", "scale_material", "scale_stiffness",
+           "MATERIAL_PARAMETERS"]
 
 MATERIAL_PARAMETERS = ("youngs_modulus_1", "youngs_modulus_2", "d31_1", "d31_2")
-
-
-@dataclass(frozen=True)
-class Coefficients:
-    """The coefficients of eq. (26) for one mode (the fields of SingleModeOscillator)."""
-
-    m: float
-    d: float
-    c: float
-    eps1: float
-    f: float
-    g: float = 0.0
-    q: float = 0.0
-    h: float = 0.0
-
-    def oscillator(self):
-        """As a :class:`piezobeam.hb.SingleModeOscillator`."""
-        from ..hb import SingleModeOscillator
-
-        return SingleModeOscillator(self.m, self.d, self.c, self.eps1, self.f, self.g, self.q, self.h)
-
-    @property
-    def natural_frequency(self) -> float:
-        """sqrt(c/m), rad/s."""
-        return float(np.sqrt(self.c / self.m))
 
 
 def nonlinear_scalars(material: Material) -> np.ndarray:
@@ -146,19 +125,45 @@ class CoefficientTemplates:
         return cls(modes=modes, mass=lin[:, 0], stiffness=lin[:, 1], forcing=lin[:, 2],
                    base=nl0, slope=slope, material=material, strain_per_unit_p=strain)
 
-    def coefficients(self, mu, alpha: float, beta: float, s: float = 1.0) -> dict[int, Coefficients]:
+    def values(self, mu, alpha: float, beta: float, s: float = 1.0) -> dict[str, np.ndarray]:
+        """Every coefficient of every mode as arrays, not validated.
+
+        Parameters
+        ----------
+        mu : array_like, shape (4,)
+            (E1, E2, gamma1, gamma2) of the fitted material.
+        alpha, beta : float
+            Rayleigh damping (eq. 28).
+        s : float
+            Frequency scale (module docstring).
+
+        Returns
+        -------
+        dict
+            Field name of :class:`~piezobeam.hb.SingleModeOscillator` -> ndarray, shape (k,),
+            one entry per mode of ``modes``.
+        """
+        nl = self.base + self.slope @ np.asarray(mu, dtype=float)
+        c = s * s * self.stiffness
+        return {"m": self.mass, "d": alpha * self.mass + beta * c, "c": c, "eps1": nl[:, 0],
+                "f": self.forcing, "g": nl[:, 3], "q": nl[:, 1], "h": nl[:, 2]}
+
+    def coefficients(self, mu, alpha: float, beta: float,
+                     s: float = 1.0) -> dict[int, SingleModeOscillator]:
         """Coefficients of every mode for mu = (E1, E2, gamma1, gamma2), damping and scale s.
 
         Returns
         -------
         dict
-            0-based mode index -> :class:`Coefficients`.
+            0-based mode index -> :class:`~piezobeam.hb.SingleModeOscillator`.
+
+        Raises
+        ------
+        PiezobeamError
+            For negative damping or non-finite values (see :meth:`values`).
         """
-        nl = self.base + self.slope @ np.asarray(mu, dtype=float)
-        c = s * s * self.stiffness
-        d = alpha * self.mass + beta * c
-        return {k: Coefficients(m=self.mass[i], d=d[i], c=c[i], eps1=nl[i, 0], f=self.forcing[i],
-                                g=nl[i, 3], q=nl[i, 1], h=nl[i, 2])
+        v = self.values(mu, alpha, beta, s)
+        return {k: SingleModeOscillator(**{name: a[i] for name, a in v.items()})
                 for i, k in enumerate(self.modes)}
 
     def natural_frequencies(self, s: float = 1.0) -> np.ndarray:

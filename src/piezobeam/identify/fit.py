@@ -256,8 +256,8 @@ def structural_rows(problem: Problem, space: ParameterSpace, x, generic: bool = 
     used = problem.forward.coefficients_used
 
     def vector(xx):
-        co = problem.coefficients(*space.model_inputs(space.values(xx)))
-        return np.array([[getattr(co[k], c) for c in used] for k in modes]).ravel()
+        co = problem.coefficient_values(*space.model_inputs(space.values(xx)))
+        return np.stack([co[c] for c in used], axis=-1).ravel()  # mode-major, as labels
 
     J = central_jacobian(vector, point, lo, hi, step=1e-6)
     labels = [(c, k + 1) for k in modes for c in used]

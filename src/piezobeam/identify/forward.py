@@ -35,21 +35,21 @@ from typing import Callable, Sequence
 import numpy as np
 from numpy.polynomial import polynomial as P
 
-from .coefficients import Coefficients
+from ..hb.oscillator import SingleModeOscillator
 from .data import Curve
 
 __all__ = ["ForwardModel", "CurveSetup", "harmonic_balance_solver", "peak_response",
            "nearest_branch", "choose_mode", "root_sensitivity", "balance_function", "peak_function"]
 
-Solver = Callable[[Coefficients, np.ndarray, np.ndarray], tuple]
+Solver = Callable[[SingleModeOscillator, np.ndarray, np.ndarray], tuple]
 
 
-def harmonic_balance_solver(coefficients: Coefficients, omega, voltage):
+def harmonic_balance_solver(coefficients: SingleModeOscillator, omega, voltage):
     """All single-harmonic steady states from :func:`piezobeam.hb.harmonic_balance`.
 
     Parameters
     ----------
-    coefficients : Coefficients
+    coefficients : SingleModeOscillator
     omega, voltage : ndarray, shape (n,)
         Omega (rad/s) and U0 (V).
 
@@ -61,16 +61,16 @@ def harmonic_balance_solver(coefficients: Coefficients, omega, voltage):
     """
     from ..hb import harmonic_balance
 
-    states = harmonic_balance(coefficients.oscillator(), omega, voltage)
+    states = harmonic_balance(coefficients, omega, voltage)
     return states.amplitude, states.stable
 
 
-def peak_response(coefficients: Coefficients, voltage):
+def peak_response(coefficients: SingleModeOscillator, voltage):
     """Peak amplitude of the frequency response and its frequency (module docstring).
 
     Parameters
     ----------
-    coefficients : Coefficients
+    coefficients : SingleModeOscillator
     voltage : array_like, shape (n,)
         U0, V.
 
@@ -127,7 +127,7 @@ def peak_function(X, c, d, eps1, g, m, f, omega, voltage):
             - voltage**2 * Q**4)
 
 
-def root_sensitivity(kind: str, k: Coefficients, X, omega, voltage) -> np.ndarray:
+def root_sensitivity(kind: str, k: SingleModeOscillator, X, omega, voltage) -> np.ndarray:
     """dX/d(d, c, eps1, g) of a root X of the balance (``balance``) or peak (``peak``) equation.
 
     Implicit differentiation, -dF/dtheta / dF/dX, with the partial derivatives by complex
@@ -240,7 +240,7 @@ class ForwardModel:
         """Model amplitude (m) matched to each measured point, one array per curve."""
         return [self.predict_curve(s, coefficients[s.mode]) for s in self.setups]
 
-    def predict_curve(self, setup: CurveSetup, k: Coefficients) -> np.ndarray:
+    def predict_curve(self, setup: CurveSetup, k: SingleModeOscillator) -> np.ndarray:
         """Model amplitude (m) at the points of one curve, shape (n,)."""
         c = setup.curve
         if c.kind == "backbone":
@@ -270,7 +270,7 @@ class ForwardModel:
             ders.append(np.where(np.isfinite(dA), dA, 0.0))
         return preds, ders
 
-    def branches(self, setup: CurveSetup, k: Coefficients, voltage, omega):
+    def branches(self, setup: CurveSetup, k: SingleModeOscillator, voltage, omega):
         """Every branch (m) and its stability at the given (U0, Omega), for drawing.
 
         Returns

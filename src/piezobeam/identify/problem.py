@@ -151,6 +151,10 @@ class Problem:
         """Single-mode coefficients of every used mode (see CoefficientTemplates)."""
         return self.templates.coefficients(mu, alpha, beta, self.frequency_scale * s)
 
+    def coefficient_values(self, mu, alpha, beta, s=1.0) -> dict:
+        """The same as arrays over ``templates.modes``, unvalidated (CoefficientTemplates.values)."""
+        return self.templates.values(mu, alpha, beta, self.frequency_scale * s)
+
     def predictions(self, space, x) -> list[np.ndarray]:
         """Model amplitude (m) of every curve at fit vector x of ``space``."""
         return self.forward.predict(self.coefficients(*space.model_inputs(space.values(x))))
@@ -184,17 +188,19 @@ class Problem:
         """
         x = np.asarray(x, float)
         names = ("d", "c", "eps1", "g")
-        out = {k: np.zeros((4, x.size)) for k in self.templates.modes}
+        modes = self.templates.modes
+        out = np.zeros((len(modes), 4, x.size))
         for i in range(x.size):
             h = step * max(1.0, abs(x[i]))
             up, down = x.copy(), x.copy()
             up[i] += h
             down[i] -= h
-            cu = self.coefficients(*space.model_inputs(space.values(up)))
-            cd = self.coefficients(*space.model_inputs(space.values(down)))
-            for k in out:
-                out[k][:, i] = [(getattr(cu[k], n) - getattr(cd[k], n)) / (2 * h) for n in names]
-        return out
+            # unvalidated: a step below alpha = 0 or beta = 0 is fine for an affine map
+            cu = self.coefficient_values(*space.model_inputs(space.values(up)))
+            cd = self.coefficient_values(*space.model_inputs(space.values(down)))
+            for j, n in enumerate(names):
+                out[:, j, i] = (cu[n] - cd[n]) / (2 * h)
+        return {k: out[j] for j, k in enumerate(modes)}
 
     def jacobian(self, space, x) -> np.ndarray:
         """d(residuals)/dx by implicit differentiation of the balance, shape (N, p)."""

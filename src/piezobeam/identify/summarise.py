@@ -135,8 +135,9 @@ def _derived(problem, space, x, data, cov) -> dict:
 
 
 def _zeta(problem, space, values, k) -> float:
-    co = problem.coefficients(*space.model_inputs(values))[k]
-    return co.d / (2.0 * np.sqrt(co.m * co.c))
+    co = problem.coefficient_values(*space.model_inputs(values))  # unvalidated: gradient steps
+    i = problem.templates.modes.index(k)
+    return co["d"][i] / (2.0 * np.sqrt(co["m"][i] * co["c"][i]))
 
 
 def _gradient(f, x, f0, h=1e-6) -> np.ndarray:

@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import ConfigError
+from ..system.model import check_position
 from .assembly import SegmentedBeam
 from .shapes import ShapeTable
 
@@ -105,7 +106,8 @@ class ModalResult:
         """
         if derivative not in (0, 1, 2, 3):
             raise ConfigError("derivative", f"must be 0, 1, 2 or 3, got {derivative!r}")
-        x = np.atleast_1d(np.asarray(x, dtype=float)).ravel()
+        xs = self.segments.x
+        x = np.atleast_1d(check_position(x, float(xs[-1]), "x", float(xs[0]))).ravel()
         return self._table.evaluate(x, derivative)
 
     def mode_count_below(self, omega) -> np.ndarray:

@@ -23,7 +23,6 @@ from typing import Sequence
 
 import numpy as np
 
-from ..errors import PiezobeamError
 from ..system import PiezoBeam, Segment, segments
 from .model import ReducedModel
 
@@ -120,14 +119,9 @@ def reduced_model(system: PiezoBeam, modes=(0,), basis: str = "piezo", modal=Non
     wavenumber = _wavenumber(segs, float(np.max(modal.omega[idx])))
     quad = Quadrature.over(segs, wavenumber, quadrature_points)
 
-    length = system.beam.length
-
     def shapes(x, derivative=0):
-        x = np.asarray(x, dtype=float)
-        if x.size and (np.nanmin(x) < -1e-9 * length or np.nanmax(x) > length * (1 + 1e-9)
-                       or not np.all(np.isfinite(x))):
-            raise PiezobeamError(f"point(s) outside the beam (0 to {length:g} m): {x[(x < 0) | (x > length)]}")
-        return modal.shapes(x, derivative)[idx]
+        x = system.check_point(x, "x")
+        return modal.shapes(np.atleast_1d(x), derivative)[idx]
 
     phi = shapes(quad.x)
     ddphi = shapes(quad.x, 2)
@@ -168,7 +162,11 @@ def _strain_sampler(segs: Sequence[Segment], shapes, samples: int = 65):
     active = [s for s in segs if s.section.is_active]
     if not active:
         return None
-    x = np.concatenate([np.linspace(s.x0, s.x1, samples) for s in active])
+    # Inside each segment only: at a joint, shapes() returns the neighbouring segment's
+    # curvature, which jumps with EI.  The end points approach the one-sided limits.
+    inner = np.linspace(0.0, 1.0, samples)
+    inner[0], inner[-1] = 1e-9, 1.0 - 1e-9
+    x = np.concatenate([s.x0 + s.length * inner for s in active])
     fibre = np.repeat([s.section.piezo_fibre for s in active], samples)
     ddphi = shapes(x, 2)  # (n, ns)
 

@@ -38,9 +38,10 @@ class ReducedModel:
     shape_values : callable
         ``shape_values(x, derivative=0) -> ndarray, shape (n, len(x))``: the shape
         functions Phi_k (or a derivative) at points x, so that w(x) = shape_values(x).T @ p.
-    peak_strain_factor : ndarray, shape (n,)
-        Used by :meth:`peak_strain`: max over the piezo layers of |zeta| |Phi_k''|,
-        the single-mode strain per unit p_k.
+    strain_sampler : callable or None
+        ``strain_sampler(p) -> ndarray, shape p.shape[:-1]``: the peak |S| in the
+        piezoceramic for modal coordinates p (used by :meth:`peak_strain`).
+    label : str
     """
 
     mass: np.ndarray

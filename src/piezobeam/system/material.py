@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.polynomial import polynomial as P
 
-__all__ = ["Material", "EnthalpyPolynomial", "PASSIVE"]
+__all__ = ["Material", "EnthalpyPolynomial"]
 
 
 @dataclass(frozen=True)
@@ -86,9 +86,6 @@ class Material:
         h[3, 1] = -self.gamma2 / 3.0
         h[0, 2] = -0.5 * self.nu0
         return EnthalpyPolynomial(h)
-
-
-PASSIVE = None  # marker: a layer without electric field
 
 
 @dataclass(frozen=True, eq=False)

@@ -13,10 +13,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, replace
 
+import numpy as np
+
 from ..errors import ConfigError
 from .material import Material
 
-__all__ = ["Beam", "Patch", "Damping", "PiezoBeam", "BOUNDARY_CONDITIONS", "FACES", "CONVENTIONS"]
+__all__ = ["Beam", "Patch", "Damping", "PiezoBeam", "BOUNDARY_CONDITIONS", "FACES", "CONVENTIONS",
+           "check_position"]
 
 BOUNDARY_CONDITIONS = ("clamped", "free", "pinned", "sliding")
 FACES = ("both", "top", "bottom")
@@ -28,6 +31,28 @@ def _positive(value: float, name: str) -> None:
         raise ConfigError(name, f"expected a finite number, got {value!r}")
     if value <= 0:
         raise ConfigError(name, f"must be positive, got {value!r}")
+
+
+def check_position(x, length: float, what: str = "point", start: float = 0.0):
+    """``x`` (a number or array, m) if every value lies on start <= x <= length.
+
+    Raises
+    ------
+    PiezobeamError
+        Naming ``what``, for a non-numeric, non-finite or off-beam position.
+    """
+    from ..errors import PiezobeamError
+
+    try:
+        arr = np.asarray(x, dtype=float)
+    except (TypeError, ValueError):
+        raise PiezobeamError(f"{what}: expected a position in m, got {x!r}") from None
+    tol = 1e-9 * (length - start)
+    bad = ~np.isfinite(arr) | (arr < start - tol) | (arr > length + tol)
+    if np.any(bad):
+        shown = ", ".join(f"{v:g}" for v in np.atleast_1d(arr)[np.atleast_1d(bad)][:3])
+        raise PiezobeamError(f"{what}: {shown} m lies outside the beam ({start:g} to {length:g} m)")
+    return float(arr) if arr.ndim == 0 else np.clip(arr, start, length)
 
 
 def _finite(value: float, name: str) -> None:
@@ -193,6 +218,9 @@ class PiezoBeam:
         _positive(p.thickness, f"{where}.thickness")
         if p.width is not None:
             _positive(p.width, f"{where}.width")
+            if p.width > self.beam.width * (1 + 1e-12):
+                raise ConfigError(f"{where}.width",
+                                  f"{p.width:g} m is wider than the beam ({self.beam.width:g} m)")
         if p.start < 0:
             raise ConfigError(f"{where}.start", f"patch starts at {p.start:g} m, before the beam (x = 0)")
         if p.end > self.beam.length * (1 + 1e-12):
@@ -226,6 +254,10 @@ class PiezoBeam:
             if m.name == name:
                 return m
         raise KeyError(name)
+
+    def check_point(self, x, what: str = "point"):
+        """``x`` (m, number or array) if it lies on the beam, else a PiezobeamError naming ``what``."""
+        return check_position(x, self.beam.length, what)
 
     @property
     def default_point(self) -> float:
