@@ -202,6 +202,8 @@ def _bounds(name: str, given) -> tuple[float, float]:
         lo, hi = (float(v) for v in given)
         if not lo < hi:
             raise PiezobeamError(f"bounds of {name}: lower must be below upper, got ({lo:g}, {hi:g})")
+        if name in ("alpha", "beta") and lo < 0:
+            raise PiezobeamError(f"bounds of {name}: damping must not be negative, got lower bound {lo:g}")
         return lo, hi
     if name in ("alpha", "beta"):
         return 0.0, np.inf
