@@ -101,3 +101,47 @@ def test_identify_errors(data, capsys, tmp_path):
     config.write_text(dumps(replace(default_system(), measurement_point=None)))
     assert main(["identify", str(nopoint), "--config", str(config), "--fit", "d31_2"]) == 2
     assert "point_UNIT (or give the point as an option)" in capsys.readouterr().err
+
+
+def test_synth_option_errors(capsys, tmp_path):
+    out = tmp_path / "x.csv"
+    base = ["synth", "--voltage-range", "5", "100", "--count", "3", "--out", str(out)]
+    assert main([*base, "--point", "1 m"]) == 2
+    assert "--point: 1 m lies outside the beam (0 to 0.4 m)" in capsys.readouterr().err
+    assert main([*base, "--amplitude-unit", "kg"]) == 2
+    err = capsys.readouterr().err
+    assert "--amplitude-unit: unit 'kg' cannot express amplitude" in err and "Traceback" not in err
+    assert main([*base, "--amplitude-unit", "furlongz"]) == 2
+    assert "--amplitude-unit: unknown unit 'furlongz'" in capsys.readouterr().err
+    assert main([*base, "--noise", "1e9"]) == 2
+    assert "--noise" in capsys.readouterr().err
+    assert not out.exists()
+    missing = tmp_path / "nonexistent" / "x.csv"
+    assert main(["synth", "--voltage-range", "5", "100", "--count", "3", "--out", str(missing)]) == 2
+    assert f"cannot write {missing}: " in capsys.readouterr().err
+
+
+def test_identify_rejects_points_off_the_beam(data, capsys, tmp_path):
+    root, paths = data
+    off = tmp_path / "off.csv"
+    off.write_text("voltage_V,frequency_Hz,amplitude_mm,point_mm\n10,15.58,1,370\n20,15.58,1.5,1000\n")
+    assert main(["identify", str(off), "--fit", "d31_2"]) == 2
+    assert f"{off}:3: point: 1 m lies outside the beam (0 to 0.4 m)" in capsys.readouterr().err
+    assert main(["identify", str(paths["below"]), "--fit", "d31_2", "--validate", str(off)]) == 2
+    assert f"{off}:3: point: 1 m lies outside" in capsys.readouterr().err
+    nopoint = tmp_path / "nopoint.csv"
+    nopoint.write_text("voltage_V,frequency_Hz,amplitude_mm\n10,15.5,1\n")
+    assert main(["identify", str(nopoint), "--fit", "d31_2", "--point", "2 m"]) == 2
+    assert "--point: 2 m lies outside the beam" in capsys.readouterr().err
+    extra = tmp_path / "extra.csv"
+    extra.write_text("voltage_V,frequency_Hz,amplitude_mm,point_mm\n1,15.58,0.3,370,5\n")
+    assert main(["identify", str(extra), "--fit", "d31_2"]) == 2
+    assert f"{extra}:2: 5 fields but the header (line 1) names 4 columns" in capsys.readouterr().err
+
+
+def test_identify_unwritable_outputs(data, capsys, tmp_path):
+    root, paths = data
+    missing = tmp_path / "nonexistent" / "fitted.toml"
+    assert main(["identify", str(paths["below"]), "--fit", "d31_2", "--starts", "1",
+                 "--write-config", str(missing)]) == 2
+    assert f"cannot write {missing}: " in capsys.readouterr().err

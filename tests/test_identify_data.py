@@ -5,8 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from piezobeam.errors import DataError
-from piezobeam.identify import Curve, read_csv, read_measurements, write_csv
+from piezobeam.errors import DataError, PiezobeamError
+from piezobeam.identify import Curve, fit, read_csv, read_measurements, synthesize, write_csv
+from piezobeam.identify.data import unit_factor
+from piezobeam.identify.problem import check_points
+from piezobeam.system import default_system
 
 
 def _write(tmp_path, text, name="data.csv"):
@@ -87,6 +90,10 @@ BAD_FILES = {
     "negative frequency": ("voltage_V,frequency_Hz,amplitude_mm,point_mm\n10,-15,1,370\n", 2, "frequency: must not be negative"),
     "zero frequency": ("voltage_V,frequency_Hz,amplitude_mm,point_mm\n10,0,1,370\n", 2, "frequency: must be positive"),
     "short row": ("voltage_V,frequency_Hz,amplitude_mm,point_mm\n10,15,1\n", 2, "expected at least 4 fields"),
+    "extra field": ("voltage_V,frequency_Hz,amplitude_mm,point_mm\n1,15.58,0.2,370\n1,15.58,0.3,370,5\n", 3,
+                    "5 fields but the header (line 1) names 4 columns"),
+    "extra field after ignored column": ("voltage_V,frequency_Hz,amplitude_mm,point_mm,note\n"
+                                         "1,15.58,0.3,370,ok,5\n", 2, "6 fields but the header"),
     "unknown kind": ("kind,voltage_V,frequency_Hz,amplitude_mm,point_mm\nspectrum,10,15,1,370\n", 2, "unknown curve kind 'spectrum'"),
     "bad mode": ("mode,voltage_V,frequency_Hz,amplitude_mm,point_mm\n0,10,15,1,370\n", 2, "mode: expected a positive integer"),
     "kind differs": ("curve,kind,voltage_V,frequency_Hz,amplitude_mm,point_mm\na,amplitude,10,15,1,370\n"
@@ -112,3 +119,55 @@ def test_unreadable_file_is_a_data_error(tmp_path):
         read_csv(tmp_path / "missing.csv")
     with pytest.raises(DataError, match="no measurement files"):
         read_measurements()
+
+
+def test_trailing_empty_fields_are_not_extra_values(tmp_path):
+    path = _write(tmp_path, "voltage_V,frequency_Hz,amplitude_mm,point_mm\n10,15.58,1,370,\n20,15.58,2,370, \n")
+    (curve,) = read_csv(path)
+    assert np.allclose(curve.amplitude, [1e-3, 2e-3]) and np.allclose(curve.point, 0.37)
+
+
+def test_unit_factor_is_the_header_check():
+    assert unit_factor("mm", "amplitude") == pytest.approx(1e-3)
+    assert unit_factor("kHz", "frequency") == pytest.approx(1e3)
+    with pytest.raises(PiezobeamError, match="unit 'kg' cannot express amplitude"):
+        unit_factor("kg", "amplitude")
+    with pytest.raises(PiezobeamError, match="unknown unit 'furlongz'"):
+        unit_factor("furlongz", "point")
+    with pytest.raises(PiezobeamError, match="not as a circular frequency"):
+        unit_factor("rad/s", "frequency")
+
+
+def test_write_csv_errors(tmp_path):
+    curve = Curve("amplitude", [1.0, 2.0], 15.58, [1e-4, 2e-4], 0.37)
+    with pytest.raises(PiezobeamError, match="amplitude_unit: unit 'kg' cannot express amplitude"):
+        write_csv(tmp_path / "a.csv", curve, amplitude_unit="kg")
+    with pytest.raises(PiezobeamError, match="point_unit: unknown unit 'furlongz'"):
+        write_csv(tmp_path / "a.csv", curve, point_unit="furlongz")
+    assert not (tmp_path / "a.csv").exists()
+    missing = tmp_path / "no" / "such" / "dir" / "a.csv"
+    with pytest.raises(PiezobeamError, match=f"cannot write {missing}"):
+        write_csv(missing, curve)
+
+
+OFF_BEAM = "voltage_V,frequency_Hz,amplitude_mm,point_mm\n10,15.58,1,370\n# comment\n20,15.58,1.5,1000\n"
+
+
+def test_points_off_the_beam_name_the_file_and_line(tmp_path):
+    system = default_system()  # beam 0.4 m long
+    path = _write(tmp_path, OFF_BEAM, "off.csv")
+    curves = read_csv(path)
+    with pytest.raises(DataError) as err:
+        check_points(system, curves)
+    assert str(err.value) == f"{path}:4: point: 1 m lies outside the beam (0 to 0.4 m)"
+    with pytest.raises(DataError, match=f"^{path}:4: point: 1 m lies outside"):
+        fit(system, curves, ["d31_2"])
+    check_points(system, read_csv(_write(tmp_path, OFF_BEAM.replace("1000", "400"), "end.csv")))
+    synthetic = Curve("amplitude", [1.0, 2.0], 15.58, [1e-4, 2e-4], [0.37, -0.1], label="mine")
+    with pytest.raises(PiezobeamError, match="curve 'mine', row 2: point: -0.1 m lies outside the beam"):
+        check_points(system, [synthetic])
+
+
+def test_synthesize_rejects_a_point_off_the_beam():
+    with pytest.raises(PiezobeamError, match="point: 1 m lies outside the beam"):
+        synthesize(default_system(), [10.0, 20.0], 15.58, point=1.0)

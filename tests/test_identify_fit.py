@@ -184,3 +184,5 @@ def test_parameter_names_are_checked(system, modal, f1):
     with pytest.raises(PiezobeamError, match="not both"):
         fit(system, _pair(system, modal, f1, 0.0), NL, modal=modal, calibrate_frequency=True,
             natural_frequency_hz=15.0)
+    with pytest.raises(PiezobeamError, match="bounds of alpha: damping must not be negative"):
+        fit(system, _pair(system, modal, f1, 0.0), ["alpha"], modal=modal, bounds={"alpha": (-1.0, 1.0)})

@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
-from dataclasses import replace
+from dataclasses import fields, replace
 
 import numpy as np
 import pytest
 
+from piezobeam.errors import PiezobeamError
 from piezobeam.hb import SingleModeOscillator, backbone, harmonic_balance
 from piezobeam.identify import Curve, synthesize
 from piezobeam.identify.coefficients import CoefficientTemplates, nonlinear_scalars, scale_stiffness
@@ -147,3 +148,38 @@ def test_a_solver_can_be_plugged_in(system, modal):
     theirs = synthesize(system, np.linspace(5, 100, 6), 0.99 * f1, 0.37, noise=0.0, modal=modal)
     assert np.allclose(ours.amplitude, theirs.amplitude, rtol=1e-8)
     assert isinstance(ours, Curve)
+
+
+def test_templates_give_oscillators_and_unvalidated_values(system, modal):
+    templates = CoefficientTemplates.build(system, "PIC151", (0, 1), modal)
+    mu = nonlinear_scalars(system.material("PIC151"))
+    co = templates.coefficients(mu, 0.15, 3e-6, 1.01)
+    values = templates.values(mu, 0.15, 3e-6, 1.01)
+    assert list(values) == [f.name for f in fields(SingleModeOscillator)]
+    for i, k in enumerate((0, 1)):
+        assert type(co[k]) is SingleModeOscillator
+        assert {n: getattr(co[k], n) for n in values} == {n: float(v[i]) for n, v in values.items()}
+    assert co[0].natural_frequency == pytest.approx(1.01 * modal.omega[0], rel=1e-6)
+    # negative damping is no oscillator, but the affine map itself is defined there
+    assert np.all(templates.values(mu, -0.1, 0.0)["d"] < 0)
+    with pytest.raises(PiezobeamError, match="damping must not be negative"):
+        templates.coefficients(mu, -0.1, 0.0)
+
+
+def test_coefficient_jacobian_at_zero_damping(system, modal):
+    f1 = modal.frequencies_hz[0]
+    curve = synthesize(system, np.linspace(5, 80, 6), 0.99 * f1, 0.37, noise=0.0, modal=modal)
+    problem = Problem.build(system, curve, modal=modal)
+    undamped = replace(system, damping=replace(system.damping, alpha=0.0, beta=0.0))
+    space = ParameterSpace.build(undamped, "PIC151", ("alpha", "beta"), problem.strain_reference,
+                                 modal.omega[0])
+    dtheta = problem.coefficient_jacobian(space, space.x0)[0]  # steps below alpha = beta = 0
+    m, c = problem.templates.mass[0], problem.templates.stiffness[0]
+    assert dtheta[0] == pytest.approx([m * space.scale[0], c * space.scale[1]], rel=1e-8)
+    assert np.all(dtheta[1:] == 0.0)
+
+
+@pytest.mark.parametrize("noise", [-0.01, 1.0, 1e9, float("nan")])
+def test_synthesize_rejects_noise_outside_zero_to_one(system, modal, noise):
+    with pytest.raises(PiezobeamError, match="0 <= noise < 1"):
+        synthesize(system, [10.0, 20.0], 15.58, 0.37, noise=noise, modal=modal)

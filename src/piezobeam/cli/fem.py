@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import math
-
 import click
 
 from ..errors import PiezobeamError
@@ -14,7 +12,7 @@ __all__ = ["command"]
 
 
 def _elements_option(f):
-    return click.option("--elements", type=int, default=None,
+    return click.option("--elements", type=click.IntRange(min=1), default=None,
                         help="Total number of elements, spread over the segments in proportion to "
                              "length; default: the paper's mesh (3 per patch, 10 elsewhere).")(f)
 
@@ -27,7 +25,7 @@ def command():
 @command.command("modes")
 @system_argument
 @_elements_option
-@click.option("--count", type=int, default=5, show_default=True, help="Number of modes.")
+@click.option("--count", type=click.IntRange(1, 1000), default=5, show_default=True, help="Number of modes.")
 @json_option
 @plot_option
 def modes(file, elements, count, as_json, plot_path):
@@ -39,7 +37,8 @@ def modes(file, elements, count, as_json, plot_path):
     if plot_path is not None:
         result.plot().figure.savefig(plot_path, dpi=150)
     if as_json:
-        emit_json({"frequencies_hz": result.frequencies_hz, "elements": result.elements})
+        emit_json({"frequencies_hz": result.frequencies_hz, "elements": result.elements,
+                   "residuals": result.residuals, "message": result.message})
         return
     click.echo(f"FE model: {result.elements} elements, {result.model.n} DOFs")
     for k, f in enumerate(result.frequencies_hz, start=1):
@@ -48,16 +47,17 @@ def modes(file, elements, count, as_json, plot_path):
 
 @command.command("response")
 @system_argument
-@click.option("--frequency", type=quantity("frequency"), default=None,
+@click.option("--frequency", type=quantity("frequency", minimum=0, strictly=True), default=None,
               help="Excitation frequency, Hz; default: the FE model's first natural frequency.")
-@click.option("--voltage", "voltages", type=quantity("voltage"), multiple=True, required=True,
+@click.option("--voltage", "voltages", type=quantity("voltage", minimum=0), multiple=True, required=True,
               help="Voltage amplitude U0, V (repeat for several).")
 @click.option("--point", type=quantity("length"), default=None,
               help="Output point x, m or with a unit ('370 mm'); default: the system's.")
 @_elements_option
-@click.option("--periods", type=int, default=200, show_default=True,
+@click.option("--periods", type=click.IntRange(min=1), default=200, show_default=True,
               help="Most periods integrated per run.")
-@click.option("--steps", type=int, default=200, show_default=True, help="Newmark steps per period.")
+@click.option("--steps", type=click.IntRange(min=8), default=200, show_default=True,
+              help="Newmark steps per period.")
 @click.option("--richardson/--no-richardson", default=True, show_default=True,
               help="Repeat with twice the steps and extrapolate to dt -> 0.")
 @click.option("--convention", type=click.Choice(["consistent", "paper"]), default=None,
@@ -72,9 +72,8 @@ def response(file, frequency, voltages, point, elements, periods, steps, richard
     harmonics, the peak ceramic strain and whether the integration settled.
     """
     system = resolve_system(file, convention)
-    for u in voltages:
-        if not (math.isfinite(u) and u >= 0):
-            raise PiezobeamError(f"--voltage: must not be negative, got {u:g} V")
+    if point is not None:
+        point = system.check_point(point, "--point")
     model = FEModel.from_system(system, elements=elements)
     with progress(len(voltages), "time integration", enabled=not as_json) as advance:
         results = amplitude_curve(model, frequency, voltages, point, periods=periods,
@@ -93,15 +92,24 @@ def response(file, frequency, voltages, point, elements, periods, steps, richard
 
 
 def _record(r) -> dict:
+    """One point in the fields of the Ritz ``response`` command, plus the run's own.
+
+    Time integration only ever settles on an attractor, so a settled run is a stable
+    steady state (``stable: [true]``); an unsettled one says nothing about stability
+    (``stable: [null]``, and ``message`` says so).
+    """
+    settled = bool(r.success and r.settled)
     return {
         "voltage_v": r.voltage_v,
         "frequency_hz": r.frequency_hz,
         "amplitude_m": [r.amplitude_m],
-        "stable": [True if r.settled else None],
+        "stable": [True if settled else None],
         "peak_m": r.peak_m,
         "harmonics": r.harmonics,
         "peak_strain": [r.peak_strain],
-        "settled": r.settled,
+        "settled": settled,
+        "success": bool(r.success),
+        "message": r.message if settled else f"{r.message}; stability not determined",
         "periods": r.periods,
         "time_step_error_m": r.time_step_error_m,
     }

@@ -9,6 +9,7 @@ import click
 from ..errors import PiezobeamError
 from ..identify import LOSSES, PARAMETERS, RESIDUALS, fit, read_measurements
 from ..identify.parameters import check_names
+from ..identify.problem import check_points
 from ..system import dumps
 from ..system.units import to_si
 from .common import emit_json, json_option, plot_option, progress, quantity, resolve_system
@@ -65,9 +66,12 @@ def command(data, config, names, start_text, material, point, loss, f_scale, res
     if calibrate_frequency and natural_frequency is not None:
         raise PiezobeamError("give either --calibrate-frequency or --natural-frequency, not both")
     system = resolve_system(config, convention)
+    if point is not None:
+        system.check_point(point, "--point")
     default_point = point if point is not None else system.measurement_point
     curves = read_measurements(*data, point=default_point)
     checks = [c for p in validate_paths for c in read_measurements(p, point=default_point)]
+    check_points(system, [*curves, *checks])  # before the modal analysis and the fit
     with progress(starts, "fitting", enabled=not as_json) as advance:
         result = fit(system, curves, fit_names, material=material, start=start, loss=loss, f_scale=f_scale,
                      residuals=residuals, starts=starts, seed=seed,
@@ -75,11 +79,11 @@ def command(data, config, names, start_text, material, point, loss, f_scale, res
                      progress=advance)
     validations = [result.validate(c) for c in checks]
     if write_config is not None:
-        write_config.write_text(dumps(result.system), encoding="utf-8")
+        _write(write_config, lambda: write_config.write_text(dumps(result.system), encoding="utf-8"))
     if plot_path is not None:
-        result.plot().savefig(plot_path, dpi=150)
+        _write(plot_path, lambda: result.plot().savefig(plot_path, dpi=150))
     if validation_plot is not None and validations:
-        _validation_figure(validations).savefig(validation_plot, dpi=150)
+        _write(validation_plot, lambda: _validation_figure(validations).savefig(validation_plot, dpi=150))
     if as_json:
         out = result.to_dict()
         out["validation"] = [{"curve": v.curve.name, "mode": v.mode, "points": len(v.curve),
@@ -114,6 +118,14 @@ def _starts(text):
         except ValueError as err:
             raise PiezobeamError(f"--start: {name}: {err}") from None
     return out
+
+
+def _write(path, write):
+    """Run ``write()``; an OSError becomes a PiezobeamError naming ``path``."""
+    try:
+        write()
+    except OSError as err:
+        raise PiezobeamError(f"cannot write {path}: {err.strerror or err}") from None
 
 
 def _validation_figure(validations):

@@ -10,6 +10,7 @@ import numpy as np
 
 from ..errors import PiezobeamError
 from ..identify import synthesize, write_csv
+from ..identify.data import unit_factor
 from .common import quantity, resolve_system, system_argument
 
 __all__ = ["command"]
@@ -26,14 +27,15 @@ __all__ = ["command"]
 @click.option("--mode", type=click.IntRange(1, 50), help="Mode K (1 = first); default 1.")
 @click.option("--kind", type=click.Choice(["amplitude", "backbone"]), default="amplitude",
               show_default=True, help="Amplitude vs voltage at a fixed frequency, or the resonance backbone.")
-@click.option("--noise", type=click.FloatRange(min=0), default=0.01, show_default=True,
-              help="Relative standard deviation of the amplitude noise.")
+@click.option("--noise", type=click.FloatRange(min=0, max=1, max_open=True), default=0.01,
+              show_default=True, help="Relative standard deviation of the amplitude noise, 0 <= NOISE < 1.")
 @click.option("--seed", type=int, default=None, help="Seed of the noise.")
 @click.option("--point", type=quantity("length", minimum=0),
               help="Measurement point (default: the system's, else the free end).")
 @click.option("--convention", type=click.Choice(["consistent", "paper"]),
               help="Override the system file's convention.")
-@click.option("--amplitude-unit", default="mm", show_default=True, help="Length unit of the amplitudes.")
+@click.option("--amplitude-unit", default="mm", show_default=True,
+              help="Length unit of the amplitudes (mm, um, m ...).")
 @click.option("--label", default="", help="Curve label written in the curve column.")
 @click.option("--out", type=click.Path(dir_okay=False, path_type=Path), required=True,
               help="CSV file to write.")
@@ -49,7 +51,13 @@ def command(file, voltage_range, count, frequency, mode, kind, noise, seed, poin
     vmin, vmax = voltage_range
     if vmax < vmin:
         raise PiezobeamError(f"--voltage-range: VMAX ({vmax:g} V) is below VMIN ({vmin:g} V)")
+    try:
+        unit_factor(amplitude_unit, "amplitude")
+    except PiezobeamError as err:
+        raise PiezobeamError(f"--amplitude-unit: {err}") from None
     system = resolve_system(file, convention)
+    if point is not None:
+        system.check_point(point, "--point")
     curve = synthesize(system, np.linspace(vmin, vmax, count), frequency, point, noise=noise,
                        seed=seed, kind=kind, mode=mode, label=label)
     at = f"-{curve.frequency_hz[0]:.5g}Hz" if kind == "amplitude" else ""

@@ -23,12 +23,13 @@ from functools import cached_property
 import numpy as np
 import scipy.sparse as sp
 
+from ..errors import PiezobeamError
 from ..system import PiezoBeam
 from .assembly import Assembler
 from .hermite import curvature_matrix, gauss_rule, points_for_degree, shape_functions
 from .mesh import Mesh, build_mesh
 
-__all__ = ["FEModel"]
+__all__ = ["FEModel", "as_model"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -302,6 +303,24 @@ class FEModel:
         ends = curvature_matrix(np.array([0.0, 1.0])[None, :], self.mesh.lengths[:, None])
         kappa = np.einsum("egi,...ei->...eg", ends, self.assembler.gather(q))
         return np.max(np.abs(kappa) * self.piezo_fibre[:, None], axis=(-2, -1))
+
+
+def as_model(system_or_model: PiezoBeam | FEModel, elements: int | None = None,
+             size: float | None = None) -> FEModel:
+    """``system_or_model`` if it is an :class:`FEModel`, else the system meshed with
+    ``elements``/``size`` (the paper's mesh by default).
+
+    Raises
+    ------
+    PiezobeamError
+        ``elements`` or ``size`` given with a model (it is meshed already); mesh errors.
+    """
+    if isinstance(system_or_model, FEModel):
+        if elements is not None or size is not None:
+            raise PiezobeamError("elements and size apply to a system; this FE model is meshed already "
+                                 f"({system_or_model.mesh.n_elements} elements)")
+        return system_or_model
+    return FEModel.from_system(system_or_model, elements=elements, size=size)
 
 
 def _horner(c: np.ndarray, kappa: np.ndarray) -> np.ndarray:

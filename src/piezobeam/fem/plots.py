@@ -4,15 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..hb._plot import axes as _axes
+
 __all__ = ["plot_modes", "plot_response", "plot_comparison", "plot_amplitudes"]
-
-
-def _axes(ax):
-    if ax is not None:
-        return ax
-    import matplotlib.pyplot as plt
-
-    return plt.subplots(figsize=(6.4, 4.0), constrained_layout=True)[1]
 
 
 def plot_modes(modes, ax=None, points: int = 401):

@@ -21,7 +21,7 @@ import numpy as np
 from ..errors import PiezobeamError
 from ..system import PiezoBeam
 from .harmonic import FEHarmonicBalance
-from .model import FEModel
+from .model import FEModel, as_model
 from .modes import fe_modes
 from .steady import Run, RunResult, initial_state
 
@@ -142,11 +142,10 @@ def fe_response(system_or_model: PiezoBeam | FEModel, frequency: float | None, v
     >>> r.amplitude_m, r.settled                           # doctest: +SKIP
     (0.001103..., True)
     """
-    model = _as_model(system_or_model, elements)
+    model = as_model(system_or_model, elements)
     if frequency is None:
         frequency = float(fe_modes(model, count=1).frequencies_hz[0])
-    point = model.system.default_point if point is None else point
-    _validate(model, frequency, voltage, point, periods, steps_per_period)
+    point = _validate(model, frequency, voltage, point, periods, steps_per_period)
     criterion = (periods, tol, settle_periods, min_periods)
     coarse, hb = _run(model, frequency, voltage, point, steps_per_period, harmonics, start, criterion)
     if not (richardson and coarse.success):
@@ -162,7 +161,7 @@ def amplitude_curve(system_or_model, frequency: float | None, voltages, point: f
 
     ``progress``, if given, is called once per voltage.
     """
-    model = _as_model(system_or_model, elements)
+    model = as_model(system_or_model, elements)
     if frequency is None:
         frequency = float(fe_modes(model, count=1).frequencies_hz[0])
     out, start = [], options.pop("start", "hb")
@@ -176,24 +175,19 @@ def amplitude_curve(system_or_model, frequency: float | None, voltages, point: f
     return out
 
 
-def _as_model(system_or_model, elements) -> FEModel:
-    if isinstance(system_or_model, FEModel):
-        return system_or_model
-    return FEModel.from_system(system_or_model, elements=elements)
-
-
-def _validate(model, frequency, voltage, point, periods, steps):
+def _validate(model, frequency, voltage, point, periods, steps) -> float:
+    """The output point (the system's by default) once every argument is checked."""
     if not (np.isfinite(frequency) and frequency > 0):
         raise PiezobeamError(f"the excitation frequency must be positive, got {frequency!r} Hz")
     if not (np.isfinite(voltage) and voltage >= 0):
         raise PiezobeamError(f"the voltage amplitude must not be negative, got {voltage!r} V")
-    length = model.mesh.length
-    if not (np.isfinite(point) and 0 <= point <= length):
-        raise PiezobeamError(f"the point x = {point!r} m lies outside the beam (0 to {length:g} m)")
+    system = model.system
+    point = system.check_point(system.default_point if point is None else point, "point")
     if isinstance(periods, bool) or int(periods) != periods or periods < 1:
         raise PiezobeamError(f"periods must be a positive integer, got {periods!r}")
     if isinstance(steps, bool) or int(steps) != steps or steps < 8:
         raise PiezobeamError(f"steps per period must be an integer of at least 8, got {steps!r}")
+    return float(point)
 
 
 def _run(model, frequency, voltage, point, steps, harmonics, start, criterion):

@@ -162,9 +162,9 @@ class CoefficientTemplates:
         PiezobeamError
             For negative damping or non-finite values (see :meth:`values`).
         """
-        v = self.values(mu, alpha, beta, s)
-        return {k: SingleModeOscillator(**{name: a[i] for name, a in v.items()})
-                for i, k in enumerate(self.modes)}
+        v = self.values(mu, alpha, beta, s)  # in the field order of SingleModeOscillator
+        columns = zip(*(a.tolist() for a in v.values()))
+        return {k: SingleModeOscillator(*row) for k, row in zip(self.modes, columns)}
 
     def natural_frequencies(self, s: float = 1.0) -> np.ndarray:
         """sqrt(c/m) of each mode, rad/s, shape (k,)."""

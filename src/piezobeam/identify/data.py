@@ -20,9 +20,9 @@ from pathlib import Path
 
 import numpy as np
 
-from ..errors import DataError
+from ..errors import DataError, PiezobeamError
 
-__all__ = ["Curve", "KINDS", "read_csv", "read_measurements", "write_csv"]
+__all__ = ["Curve", "KINDS", "read_csv", "read_measurements", "write_csv", "unit_factor"]
 
 #: Curve kinds: amplitude against voltage at a fixed frequency, the peak amplitude of the
 #: resonance against voltage (``frequency_Hz`` is the frequency of the peak), and a
@@ -161,10 +161,11 @@ def parse_csv(text: str, source: str = "<string>", point: float | None = None) -
         last = max(1, len(text.splitlines()))
         raise DataError(f"{source}:{last}: empty file: expected a header line and data rows")
     header_line, header = rows[0]
-    columns = _header(next(csv.reader([header])), source, header_line, point)
+    names = next(csv.reader([header]))
+    columns = _header(names, source, header_line, point)
     if len(rows) == 1:
         raise DataError(f"{source}:{header_line}: no data rows after the header")
-    table = [_row(fields, columns, source, i) for i, fields in
+    table = [_row(fields, columns, len(names), source, i, header_line) for i, fields in
              ((i, next(csv.reader([line]))) for i, line in rows[1:])]
     return _curves(table, columns, source, point)
 
@@ -203,29 +204,61 @@ def _header(names, source, line, point) -> dict[str, _Column]:
     return columns
 
 
-def _unit_factor(unit, quantity, column, source, line) -> float:
+def unit_factor(unit: str, quantity: str) -> float:
+    """The factor converting ``unit`` to the SI unit of a quantity column.
+
+    Parameters
+    ----------
+    unit : str
+        As in a column name (``mm``, ``um``, ``kHz`` ...), read with pint.
+    quantity : {'voltage', 'frequency', 'amplitude', 'point'}
+
+    Returns
+    -------
+    float
+        Value in SI = value in ``unit`` times this factor.
+
+    Raises
+    ------
+    PiezobeamError
+        For an unknown unit or one of another dimension (the message names neither file
+        nor line; :func:`read_csv` adds them).
+    """
     import pint
 
     from ..system.units import _registry
 
     target = _QUANTITIES[quantity]
     if quantity == "frequency" and "rad" in unit:
-        raise DataError(f"{source}:{line}: column {column!r}: give the frequency in Hz "
-                        "(cycles per second), not as a circular frequency")
+        raise PiezobeamError("give the frequency in Hz (cycles per second), not as a circular frequency")
     ureg = _registry()
     try:
-        return float(ureg.Quantity(1.0, unit).to(target).magnitude)
+        factor = float(ureg.Quantity(1.0, unit).to(target).magnitude)
     except pint.errors.DimensionalityError:
-        raise DataError(f"{source}:{line}: column {column!r}: unit {unit!r} cannot express "
-                        f"{quantity} (expected something convertible to {target})") from None
+        raise PiezobeamError(f"unit {unit!r} cannot express {quantity} "
+                             f"(expected something convertible to {target})") from None
     except Exception:  # pint raises several types for unparsable units
-        raise DataError(f"{source}:{line}: column {column!r}: unknown unit {unit!r}") from None
+        raise PiezobeamError(f"unknown unit {unit!r}") from None
+    if not (math.isfinite(factor) and factor > 0):
+        raise PiezobeamError(f"unit {unit!r} cannot express {quantity}: conversion factor {factor!r}")
+    return factor
 
 
-def _row(fields, columns, source, line) -> dict:
+def _unit_factor(unit, quantity, column, source, line) -> float:
+    try:
+        return unit_factor(unit, quantity)
+    except PiezobeamError as err:
+        raise DataError(f"{source}:{line}: column {column!r}: {err}") from None
+
+
+def _row(fields, columns, header_width, source, line, header_line) -> dict:
     width = max(c.index for c in columns.values()) + 1
     if len(fields) < width:
         raise DataError(f"{source}:{line}: expected at least {width} fields, got {len(fields)}")
+    if len(fields) > header_width and any(f.strip() for f in fields[header_width:]):
+        raise DataError(f"{source}:{line}: {len(fields)} fields but the header (line {header_line}) "
+                        f"names {header_width} columns: a value without a column (a stray comma, "
+                        "or a column missing from the header?)")
     out: dict = {"line": line}
     for q, col in columns.items():
         text = fields[col.index].strip()
@@ -334,11 +367,8 @@ def write_csv(path, curves, amplitude_unit: str = "mm", point_unit: str = "mm",
     """
     if isinstance(curves, Curve):
         curves = (curves,)
-    from ..system.units import _registry
-
-    ureg = _registry()
-    fa = float(ureg.Quantity(1.0, "m").to(amplitude_unit).magnitude)
-    fp = float(ureg.Quantity(1.0, "m").to(point_unit).magnitude)
+    fa, fp = (1.0 / _option_unit(u, q, name) for u, q, name in
+              ((amplitude_unit, "amplitude", "amplitude_unit"), (point_unit, "point", "point_unit")))
     buf = io.StringIO()
     for line in (comment or "").splitlines():
         buf.write(f"# {line}\n")
@@ -352,5 +382,15 @@ def write_csv(path, curves, amplitude_unit: str = "mm", point_unit: str = "mm",
                              repr(float(u)), repr(float(f)), repr(float(a * fa)), repr(float(x * fp))])
     text = buf.getvalue()
     if path is not None:
-        Path(path).write_text(text, encoding="utf-8")
+        try:
+            Path(path).write_text(text, encoding="utf-8")
+        except OSError as err:
+            raise PiezobeamError(f"cannot write {path}: {err.strerror or err}") from None
     return text
+
+
+def _option_unit(unit, quantity, name) -> float:
+    try:
+        return unit_factor(str(unit), quantity)
+    except PiezobeamError as err:
+        raise PiezobeamError(f"{name}: {err}") from None

@@ -92,11 +92,22 @@ def fit(system, curves, parameters=("youngs_modulus_2", "d31_2"), *, material=No
 
     Examples
     --------
-    >>> from piezobeam.identify import synthesize, fit          # doctest: +SKIP
-    >>> data = synthesize(system, np.linspace(5, 60, 20), 15.0, 0.37, seed=1)
-    >>> result = fit(system, data, ["youngs_modulus_2", "d31_2"])
+    Synthetic amplitude curves either side of the first resonance (15.58 Hz) of the paper's
+    set-up, fitted from a start 7x off:
+
+    >>> import numpy as np
+    >>> from piezobeam.system import default_system
+    >>> from piezobeam.identify import synthesize, fit
+    >>> system = default_system()
+    >>> data = [synthesize(system, np.linspace(5, 100, 20), f, seed=i)
+    ...         for i, f in enumerate((15.42, 15.73))]
+    >>> result = fit(system, data, ["youngs_modulus_2", "d31_2"],
+    ...              start={"youngs_modulus_2": -1e19, "d31_2": -0.005})
     >>> result.identifiable
     ('youngs_modulus_2', 'd31_2')
+    >>> e2 = result.parameters["youngs_modulus_2"]   # true value -1.4e18 Pa
+    >>> bool(abs(e2.value + 1.4e18) < 3 * e2.stderr)
+    True
     """
     names = check_names(parameters)
     if loss not in LOSSES:

@@ -23,13 +23,13 @@ from typing import Sequence
 
 import numpy as np
 
-from ..errors import PiezobeamError
+from ..errors import DataError, PiezobeamError
 from ..system import PiezoBeam
 from .coefficients import CoefficientTemplates
 from .data import Curve
 from .forward import ForwardModel, choose_mode
 
-__all__ = ["Problem", "RESIDUALS", "PENALTY", "fitted_material_name", "modes_for"]
+__all__ = ["Problem", "RESIDUALS", "PENALTY", "fitted_material_name", "modes_for", "check_points"]
 
 RESIDUALS = ("relative", "absolute")
 PENALTY = 10.0
@@ -50,6 +50,36 @@ def fitted_material_name(system: PiezoBeam, name: str | None) -> str:
     if not piezo:
         raise PiezobeamError("the system has no piezoelectric patch material to identify")
     raise PiezobeamError(f"several piezoelectric materials ({', '.join(piezo)}); choose one")
+
+
+def check_points(system: PiezoBeam, curves: Sequence[Curve]) -> None:
+    """Check that every measurement point of ``curves`` lies on the beam of ``system``.
+
+    Raises
+    ------
+    DataError
+        ``file:line: point: ...`` for the first point off the beam of a curve read from a
+        file; a :class:`~piezobeam.errors.PiezobeamError` naming the curve for a synthetic one.
+    """
+    for curve in curves:
+        if _off_beam(system, curve.point) is None:
+            continue
+        for x, line in zip(curve.point, curve.lines):
+            err = _off_beam(system, float(x))
+            if err is None:
+                continue
+            if curve.source == "<synthetic>":
+                raise PiezobeamError(f"curve {curve.name!r}, row {int(line)}: {err}")
+            raise DataError(f"{curve.source}:{int(line)}: {err}")
+
+
+def _off_beam(system: PiezoBeam, x):
+    """None if ``x`` lies on the beam, else the error saying why not."""
+    try:
+        system.check_point(x, "point")
+    except PiezobeamError as err:
+        return err
+    return None
 
 
 def modes_for(system: PiezoBeam, curves: Sequence[Curve], modal=None):
@@ -118,6 +148,7 @@ class Problem:
         if residuals not in RESIDUALS:
             raise PiezobeamError(f"unknown residuals {residuals!r}; expected one of {', '.join(RESIDUALS)}")
         material = fitted_material_name(system, material)
+        check_points(system, curves)
         modal = modes_for(system, curves, modal)
         modes = [choose_mode(c, modal.frequencies_hz) for c in curves]
         templates = CoefficientTemplates.build(system, material, modes, modal)

@@ -4,7 +4,9 @@ The experiment is mimicked as the paper describes it (section 5): the voltage (o
 sweep, the frequency) is increased step by step and the response followed, so at each
 point the stable steady state nearest the previous one is recorded.  A backbone records the
 peak of the frequency response at each voltage and the frequency of the peak.  Noise is
-relative: A (1 + noise N(0, 1)), clipped at zero.
+relative: A (1 + noise N(0, 1)), clipped at zero, with 0 <= noise < 1 (a relative standard
+deviation of 1 or more would clip a sixth or more of the samples and bias the curve; real
+vibrometer data are at the percent level).
 """
 
 from __future__ import annotations
@@ -37,7 +39,7 @@ def synthesize(system: PiezoBeam, voltages, frequency_hz=None, point=None, noise
     point : float, optional
         Measurement point x, m; default ``system.default_point``.
     noise : float
-        Relative standard deviation of the amplitude noise.
+        Relative standard deviation of the amplitude noise, 0 <= noise < 1.
     seed : int, optional
     kind : {'amplitude', 'backbone', 'sweep'}
     mode : int, optional
@@ -48,15 +50,32 @@ def synthesize(system: PiezoBeam, voltages, frequency_hz=None, point=None, noise
     Curve
         With ``mode`` recorded.
 
+    Raises
+    ------
+    PiezobeamError
+        For an unknown kind, noise outside 0 <= noise < 1, a point off the beam, negative
+        voltages or non-positive frequencies.
+
     Examples
     --------
-    >>> curve = synthesize(default_system(), np.linspace(5, 100, 20), 15.58)  # doctest: +SKIP
+    >>> import numpy as np
+    >>> from piezobeam.system import default_system
+    >>> curve = synthesize(default_system(), np.linspace(5, 100, 20), 15.58, seed=1)
+    >>> curve.kind, curve.mode, len(curve)
+    ('amplitude', 1, 20)
     """
     if kind not in KINDS:
         raise PiezobeamError(f"unknown kind {kind!r}; expected one of {', '.join(KINDS)}")
-    if noise < 0:
-        raise PiezobeamError(f"noise must not be negative, got {noise}")
-    x = system.default_point if point is None else float(point)
+    try:
+        noise = float(noise)
+    except (TypeError, ValueError):
+        raise PiezobeamError(f"noise: expected a number, got {noise!r}") from None
+    if not 0 <= noise < 1:
+        raise PiezobeamError(f"noise: the relative standard deviation must satisfy 0 <= noise < 1, "
+                             f"got {noise:g}")
+    x = system.check_point(system.default_point if point is None else point, "point")
+    if np.ndim(x) != 0:
+        raise PiezobeamError(f"point: expected one position, got {np.size(x)}")
     U, f = _grid(kind, voltages, frequency_hz)
     probe_f = f if frequency_hz is not None else np.ones_like(U)
     probe = Curve(kind if kind != "backbone" else "amplitude", U, probe_f, np.zeros(U.size),
