@@ -3,7 +3,9 @@
 import numpy as np
 import pytest
 
-from piezobeam.fem import Comparison, compare, ritz_vs_fe
+from piezobeam.fem import Comparison, FEModel, compare, harmonic_balance, ritz_vs_fe
+from piezobeam.hb import harmonic_balance as hb_balance
+from piezobeam.hb.mode import mode_oscillator
 from piezobeam.system import default_system
 
 
@@ -22,11 +24,23 @@ def test_compare_rejects_mismatched_curves():
 
 
 def test_ritz_and_fe_agree_on_the_paper_set_up_near_the_first_resonance():
-    """15.6 Hz at x = 370 mm on the paper's mesh: FE above one-mode Ritz by 0.1 % (5 V) to 2 % (20 V)."""
-    pytest.importorskip("piezobeam.hb.mode")
-    c = ritz_vs_fe(default_system(), 15.6, [5.0, 20.0], 0.37)
+    """15.6 Hz at x = 370 mm on the paper's mesh: FE above one-mode Ritz by 0.1 % (5 V) to 2 % (20 V).
+
+    References computed apart from the comparison: the FE side by a five-harmonic balance
+    of the same FE model (exact in time), the Ritz side by the single-harmonic balance of
+    :mod:`piezobeam.hb` on the exact first eigenfunction.
+    """
+    system, f, voltages, x = default_system(), 15.6, [5.0, 20.0], 0.37
+    c = ritz_vs_fe(system, f, voltages, x)
     assert isinstance(c, Comparison) and all(r.settled for r in c.responses)
-    np.testing.assert_allclose(c.fe, [7.3006e-4, 2.6487e-3], rtol=5e-4)
-    np.testing.assert_allclose(c.ritz, [7.2936e-4, 2.5983e-3], rtol=5e-4)
+    np.testing.assert_array_equal(c.fe, [r.amplitude_m for r in c.responses])
+    model = FEModel.from_system(system)
+    balance = [harmonic_balance(model, 2 * np.pi * f, u, harmonics=5).amplitude(x) for u in voltages]
+    np.testing.assert_allclose(c.fe, balance, rtol=5e-4)
+    mode = mode_oscillator(system, 0, x)
+    states = hb_balance(mode.oscillator, 2 * np.pi * f, voltages, shape_at_point=mode.shape_at_point)
+    for i, ritz in enumerate(c.ritz):
+        stable = states.amplitude_at_point[i][states.stable[i]]
+        assert ritz == pytest.approx(stable[np.argmin(np.abs(stable - c.fe[i]))], rel=1e-12)
     assert 0 < c.relative_difference[0] < 3e-3
     assert 0.01 < c.relative_difference[1] < 0.03

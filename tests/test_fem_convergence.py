@@ -5,8 +5,10 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from piezobeam.errors import PiezobeamError
+from piezobeam.errors import PiezobeamError, SolverError
 from piezobeam.fem import allocate, build_mesh, fe_modes
+from piezobeam.fem import modes as fem_modes
+from piezobeam.modal import exact_modes
 from piezobeam.system import Beam, PiezoBeam, default_system
 
 LENGTH, WIDTH, THICK, RHO, E = 0.5, 0.02, 0.002, 7800.0, 2.0e11
@@ -92,16 +94,60 @@ def test_paper_mesh_first_frequency_is_converged_to_a_few_ppm():
 
 
 def test_patched_beam_against_exact_modes():
-    modal = pytest.importorskip("piezobeam.modal")
     system = default_system()
-    try:
-        exact = modal.exact_modes(system, 3).frequencies_hz
-    except Exception as err:  # the exact solver is optional for this test
-        pytest.skip(f"exact modes unavailable: {err}")
+    exact = exact_modes(system, 3).frequencies_hz
     errors = np.array([scaled_mesh_modes(system, k) / exact - 1 for k in (1, 2, 4, 8, 16)])
     rates = np.log2(errors[:-1] / errors[1:])
     assert np.all((3.9 < rates) & (rates < 4.1)), rates
     assert np.all(np.abs(errors[-1]) < 2e-9)
+
+
+@pytest.mark.parametrize("elements", [5000, 20000])
+def test_fine_meshes_keep_the_frequencies_to_round_off(elements):
+    """K's condition grows like (l/h)^4 (a plain shift-invert lost f1 entirely at 10 000
+    elements); the discretisation error is below 1e-14 here, so what remains is round-off."""
+    system = default_system()
+    exact = exact_modes(system, 3).frequencies_hz
+    modes = fe_modes(system, count=3, elements=elements)
+    assert abs(modes.frequencies_hz[0] / 15.5774848 - 1) < 1e-8
+    np.testing.assert_allclose(modes.frequencies_hz, exact, rtol=1e-8)
+    assert np.all(modes.residuals < 1e-6) and "eigen-residuals" in modes.message
+
+
+@pytest.mark.parametrize("bcs", list(BETA_L) + [("free", "free")])
+def test_uniform_beams_on_fine_meshes_match_the_closed_form(bcs):
+    rigid = 2 if bcs == ("free", "free") else 0
+    system = uniform(*bcs, allow_rigid_modes=bool(rigid))
+    modes = fe_modes(system, count=3 + rigid, elements=20000)
+    beta_l = BETA_L[("clamped", "clamped") if rigid else bcs]
+    assert np.all(modes.frequencies_hz[:rigid] == 0.0)
+    np.testing.assert_allclose(modes.frequencies_hz[rigid:], exact_hz(beta_l), rtol=1e-8)
+
+
+def test_meshes_beyond_the_supported_fineness_are_refused():
+    system = default_system()
+    with pytest.raises(PiezobeamError, match="mesh too fine"):
+        fe_modes(system, count=1, elements=fem_modes.MAX_ELEMENTS + 1)
+    with pytest.raises(PiezobeamError, match="mesh too fine"):
+        fe_modes(system, count=1, size=0.9 * system.beam.length / fem_modes.MAX_ELEMENTS)
+
+
+def test_an_inaccurate_eigensolver_is_an_error_not_a_number(monkeypatch):
+    """Shift-invert through a factorisation of K - sigma M itself loses digits like
+    eps (l/h)^4: at 5000 elements f1 is off by 1e-6 (15.6126 Hz at 10 000).  The relative
+    eigen-residual, taken with the square-root factorisation, refuses that result."""
+    import scipy.sparse.linalg as sla
+
+    def direct(model, inverse, count):
+        return sla.eigsh(model.stiffness.tocsc(), k=count, M=model.mass.tocsc(), sigma=inverse.sigma,
+                         which="LM")
+
+    monkeypatch.setattr(fem_modes, "_solve", direct)
+    with pytest.raises(SolverError, match="eigen-residual"):
+        fe_modes(default_system(), count=1, elements=5000)
+    coarse = fe_modes(default_system(), count=1, elements=500)  # few digits lost: accepted
+    assert coarse.residuals[0] < fem_modes.RESIDUAL_TOL
+    assert abs(coarse.frequencies_hz[0] / exact_modes(default_system(), 1).frequencies_hz[0] - 1) < 1e-8
 
 
 def test_paper_mesh_and_element_allocation():

@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from piezobeam.errors import PiezobeamError
-from piezobeam.fem import FEModel, fe_response, harmonic_balance, harmonic_response
+from piezobeam.fem import FEModel, build_mesh, fe_modes, fe_response, harmonic_balance, harmonic_response
+from piezobeam.modal import exact_modes
 from piezobeam.system import default_system
 
 F_TEST, U_TEST, X_OUT = 15.6, 20.0, 0.37  # just above the first resonance, single-valued
@@ -74,10 +75,9 @@ def test_energy_balance_is_exact_for_the_linear_scheme():
 
 
 def test_paper_mesh_nonlinear_steady_state_near_the_first_resonance(paper_model, paper_response):
-    """15.6 Hz, 20 V on the paper's 13 elements: 2.649 mm at x = 370 mm, 10 % below linear."""
+    """15.6 Hz, 20 V on the paper's 13 elements: about 10 % below the linear response."""
     r = paper_response
     assert r.success and r.settled
-    assert r.amplitude_m == pytest.approx(2.6487e-3, rel=2e-4)
     # the same FE model solved by a five-harmonic balance (exact in time)
     hb = harmonic_balance(paper_model, 2 * np.pi * F_TEST, U_TEST, harmonics=5)
     assert r.amplitude_m == pytest.approx(hb.amplitude(X_OUT), rel=5e-4)
@@ -88,6 +88,22 @@ def test_paper_mesh_nonlinear_steady_state_near_the_first_resonance(paper_model,
     assert 1e-6 < r.harmonics["3"] / r.amplitude_m < 1e-3
     assert r.peak_m == pytest.approx(r.amplitude_m, rel=2e-3)
     assert 2e-5 < r.peak_strain < 1e-4
+
+
+def test_paper_mesh_steady_state_against_the_mesh_converged_balance(paper_response):
+    """Balances on meshes (5, 3, 5) k converge at O(h^4) (successive differences / 16);
+    Richardson's limit of k = 2, 4 is the reference the paper mesh's time integration
+    meets to its discretisation error (2e-4) plus the time-step remainder (< 5e-4)."""
+    system = default_system()
+    amplitudes = []
+    for k in (1, 2, 4):
+        model = FEModel(system, build_mesh(system, patch_elements=3 * k, other_elements=10 * k))
+        amplitudes.append(harmonic_balance(model, 2 * np.pi * F_TEST, U_TEST, harmonics=5).amplitude(X_OUT))
+    a1, a2, a4 = amplitudes
+    assert 12 < (a1 - a2) / (a2 - a4) < 20
+    limit = (16 * a4 - a2) / 15
+    assert abs(a1 / limit - 1) < 2e-4
+    assert paper_response.amplitude_m == pytest.approx(limit, rel=6e-4)
 
 
 def test_the_test_point_is_single_valued(paper_model):
@@ -111,7 +127,12 @@ def test_past_the_peak_of_the_moment_curvature_law_the_integration_reports_why(p
 @pytest.mark.parametrize("kwargs, match", [
     ({"frequency": -1.0}, "frequency must be positive"),
     ({"voltage": -5.0}, "must not be negative"),
-    ({"point": 0.5}, "outside the beam"),
+    ({"point": 0.5}, "point: 0.5 m lies outside the beam"),
+    ({"point": float("nan")}, "outside the beam"),
+    ({"point": "tip"}, "expected a position"),
+    ({"point": [0.1, 0.2]}, "expected one position"),
+    ({"steps_per_period": 4}, "steps per period"),
+    ({"elements": 40}, "meshed already"),
     ({"periods": 0}, "periods"),
 ])
 def test_bad_input_is_a_piezobeam_error(paper_model, kwargs, match):
@@ -122,7 +143,8 @@ def test_bad_input_is_a_piezobeam_error(paper_model, kwargs, match):
 
 def test_default_frequency_is_the_first_fe_natural_frequency(paper_model):
     r = fe_response(paper_model, None, 0.0, X_OUT, richardson=False)
-    assert r.frequency_hz == pytest.approx(15.5775, abs=1e-3)
+    assert r.frequency_hz == fe_modes(paper_model, count=1).frequencies_hz[0]
+    assert r.frequency_hz == pytest.approx(exact_modes(paper_model.system, 1).frequencies_hz[0], rel=1e-6)
     assert r.amplitude_m == 0.0 and r.settled
 
 

@@ -108,7 +108,6 @@ def _record(r) -> dict:
         "harmonics": r.harmonics,
         "peak_strain": [r.peak_strain],
         "settled": settled,
-        "success": bool(r.success),
         "message": r.message if settled else f"{r.message}; stability not determined",
         "periods": r.periods,
         "time_step_error_m": r.time_step_error_m,

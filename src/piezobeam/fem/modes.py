@@ -4,8 +4,8 @@ K phi = omega^2 M phi with the matrices of :class:`~piezobeam.fem.model.FEModel`
 ``eigh`` for small models, shift-invert Lanczos (``scipy.sparse.linalg.eigsh``) beyond.
 
 Conditioning.  K of a beam is a discrete fourth derivative: its condition number grows
-like (l/h)^4, and a factorisation of K - sigma M loses that many digits -- at 10 000
-elements nothing of the first eigenvalue is left.  The shift-invert operator therefore
+like (l/h)^4, and a factorisation of K - sigma M loses that many digits -- f1 is off by
+0.2 % at 10 000 elements and by a factor 30 at 100 000.  The shift-invert operator therefore
 never factorises K.  It uses the square root K = G^T G, G = sqrt(EI w h) B the curvature
 at the two Gauss points of every element (exact for K), and solves the augmented system
 
@@ -20,10 +20,12 @@ eigen-residual
     rho = ||(K - sigma M)^-1 (K phi - lambda M phi)||_M / ||phi||_M
         = ||phi - (lambda - sigma) (K - sigma M)^-1 M phi||_M   (phi^T M phi = 1),
 
-which compares the energy with the factorised operator; a mode with rho above
-:data:`RESIDUAL_TOL` is an error, never a number.  Meshes finer than
-:data:`MAX_ELEMENTS` elements over the beam length are refused: there the nodal values
-themselves can no longer carry the curvature to the accuracy promised.
+which compares the energy with the factorised operator (an inaccurate operator shows at
+first order, the Rayleigh quotient errs at second order); a mode with rho above
+:data:`RESIDUAL_TOL` is an error, never a number.  Round-off still grows like (l/h)^2
+(the nodal values carry the curvature only to eps (l/h)^2), so meshes whose shortest
+element is below l / :data:`MAX_ELEMENTS` are refused; up to there the frequencies keep
+1e-9 (docs/fem.md, Modes).
 
 The shift lies below zero, so rigid-body modes (free-free beams with
 ``allow_rigid_modes``) are found as zero frequencies.
@@ -134,8 +136,8 @@ def fe_modes(system_or_model: PiezoBeam | FEModel, count: int = 5, elements: int
                              "use more elements")
     _check_mesh(model)
     count = int(count)
-    inverse = _ShiftInvert(model)
     try:
+        inverse = _ShiftInvert(model)
         _, vec = _solve(model, inverse, count)
     except (sla.ArpackNoConvergence, la.LinAlgError, RuntimeError) as err:
         empty = np.full(count, np.nan)

@@ -183,6 +183,8 @@ def _validate(model, frequency, voltage, point, periods, steps) -> float:
         raise PiezobeamError(f"the voltage amplitude must not be negative, got {voltage!r} V")
     system = model.system
     point = system.check_point(system.default_point if point is None else point, "point")
+    if np.ndim(point) != 0:
+        raise PiezobeamError(f"point: expected one position in m, got {np.size(point)}")
     if isinstance(periods, bool) or int(periods) != periods or periods < 1:
         raise PiezobeamError(f"periods must be a positive integer, got {periods!r}")
     if isinstance(steps, bool) or int(steps) != steps or steps < 8:
