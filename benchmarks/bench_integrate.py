@@ -22,7 +22,7 @@ import time
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from piezobeam.integrate import simulate
+from piezobeam.integrate import harmonic_balance_start, simulate
 
 PERIODS = 500
 VOLTAGE = 50.0
@@ -109,6 +109,14 @@ def main() -> None:
           f"{int(batch.settled.sum())} settled, {int((~batch.success).sum())} diverged")
     print(f"  amplitude at 100 V: {float(batch.amplitude_m[-1]):.6e} m "
           f"(linear prediction {float(batch.amplitude_m[1]) / volts[1] * 100:.6e} m)")
+
+    t0 = time.perf_counter()
+    warm = simulate(four, x, f1_4, volts, initial=harmonic_balance_start(four, f1_4, volts))
+    t_warm = time.perf_counter() - t0
+    diff = np.nanmax(np.abs(warm.amplitude_m[1:] / batch.amplitude_m[1:] - 1))
+    print(f"  the same, each mode started on its single-harmonic steady state: {t_warm:.3f} s "
+          f"({t_batch / t_warm:.2f} x faster), periods per run {int(warm.periods_used.min())}.."
+          f"{int(warm.periods_used.max())}; largest amplitude difference {diff:.1e}")
 
 
 if __name__ == "__main__":
