@@ -9,11 +9,22 @@ import click
 
 from ..errors import PiezobeamError
 
-# Each module defines ``command``, a click command or group, registered under its name.
-_COMMANDS = ("config", "modes", "fem", "response", "frf", "simulate", "report", "identify", "synth")
+# Each module defines ``command``, a click command or group of the module's name.  They
+# are imported when used, so that a command loads only the libraries it needs.
+_COMMANDS = ("config", "modes", "response", "frf", "simulate", "fem", "identify", "synth", "report")
 
 
-@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+class _LazyGroup(click.Group):
+    def list_commands(self, ctx):
+        return list(_COMMANDS)
+
+    def get_command(self, ctx, name):
+        if name not in _COMMANDS:
+            return None
+        return importlib.import_module(f"{__package__}.{name}").command
+
+
+@click.group(cls=_LazyGroup, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(package_name="piezobeam")
 def cli():
     """Model, simulate and identify piezo-beam systems with non-linear piezoceramics.
@@ -22,10 +33,6 @@ def cli():
     the paper's set-up (von Wagner & Hagedorn 2002) is used.  Run
     ``piezobeam COMMAND --help`` for details.
     """
-
-
-for _name in _COMMANDS:
-    cli.add_command(importlib.import_module(f"{__package__}.{_name}").command)
 
 
 def main(argv=None) -> int:
