@@ -29,8 +29,8 @@ class _LazyGroup(click.Group):
 def cli():
     """Model, simulate and identify piezo-beam systems with non-linear piezoceramics.
 
-    Every command takes an optional system FILE (TOML, docs/file-format.md); without it
-    the paper's set-up (von Wagner & Hagedorn 2002) is used.  Run
+    Commands take a system FILE (TOML, docs/file-format.md; for identify: --config FILE);
+    without it the paper's set-up (von Wagner & Hagedorn 2002) is used.  Run
     ``piezobeam COMMAND --help`` for details.
     """
 

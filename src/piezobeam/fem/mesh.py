@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import PiezobeamError
+from ..modal.boundary import BoundaryCondition, boundary
 from ..system import PiezoBeam, Segment, segments
 
 __all__ = ["Mesh", "build_mesh", "allocate", "PAPER_PATCH_ELEMENTS", "PAPER_OTHER_ELEMENTS"]
@@ -27,8 +28,10 @@ __all__ = ["Mesh", "build_mesh", "allocate", "PAPER_PATCH_ELEMENTS", "PAPER_OTHE
 PAPER_PATCH_ELEMENTS = 3
 PAPER_OTHER_ELEMENTS = 10
 
-# Which end DOFs (w, w') a boundary condition removes.
-_CONSTRAINED = {"clamped": (0, 1), "pinned": (0,), "sliding": (1,), "free": ()}
+
+def _fixed_dofs(bc: BoundaryCondition) -> list[int]:
+    """Local numbers (0 for w, 1 for w') of the nodal DOFs that ``bc`` prescribes."""
+    return [d for d, fixed in enumerate(bc.fixed) if fixed]
 
 
 @dataclass(frozen=True, eq=False)
@@ -44,16 +47,16 @@ class Mesh:
     segments : tuple of Segment
     counts : tuple of int
         Elements per segment.
-    left, right : str
-        Boundary conditions at x = 0 and x = l.
+    left, right : BoundaryCondition
+        Supports at x = 0 and x = l (:mod:`piezobeam.modal.boundary`).
     """
 
     nodes: np.ndarray
     segment_of: np.ndarray
     segments: tuple[Segment, ...]
     counts: tuple[int, ...]
-    left: str
-    right: str
+    left: BoundaryCondition
+    right: BoundaryCondition
 
     @property
     def n_elements(self) -> int:
@@ -82,8 +85,8 @@ class Mesh:
     @property
     def free_dofs(self) -> np.ndarray:
         """Global numbers of the DOFs left free by the boundary conditions, ascending."""
-        fixed = [d for d in _CONSTRAINED[self.left]]
-        fixed += [self.n_dofs - 2 + d for d in _CONSTRAINED[self.right]]
+        fixed = _fixed_dofs(self.left)
+        fixed += [self.n_dofs - 2 + d for d in _fixed_dofs(self.right)]
         return np.setdiff1d(np.arange(self.n_dofs), fixed)
 
     def locate(self, x) -> tuple[np.ndarray, np.ndarray]:
@@ -180,4 +183,5 @@ def build_mesh(system: PiezoBeam, elements: int | None = None, size: float | Non
     pieces = [np.linspace(s.x0, s.x1, n + 1)[:-1] for s, n in zip(segs, counts)]
     nodes = np.concatenate(pieces + [[segs[-1].x1]])
     segment_of = np.repeat(np.arange(len(segs)), counts)
-    return Mesh(nodes, segment_of, segs, tuple(counts), system.beam.left, system.beam.right)
+    return Mesh(nodes, segment_of, segs, tuple(counts), boundary(system.beam.left, "beam.left"),
+                boundary(system.beam.right, "beam.right"))

@@ -41,6 +41,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as sla
 
 from ..errors import PiezobeamError, SolverError
+from ..modal.boundary import boundary, rigid_motions
 from ..system import PiezoBeam
 from .hermite import curvature_matrix, gauss_rule
 from .model import FEModel, as_model
@@ -160,13 +161,9 @@ def fe_modes(system_or_model: PiezoBeam | FEModel, count: int = 5, elements: int
 def rigid_mode_count(system: PiezoBeam) -> int:
     """Independent rigid motions w = a + b x the supports allow (0, 1 or 2)."""
     beam = system.beam
-    rows = []
-    for bc, x in ((beam.left, 0.0), (beam.right, beam.length)):
-        if bc in ("clamped", "pinned"):
-            rows.append([1.0, x])
-        if bc in ("clamped", "sliding"):
-            rows.append([0.0, 1.0])
-    return 2 - (np.linalg.matrix_rank(np.array(rows)) if rows else 0)
+    translation, rotation = rigid_motions(boundary(beam.left, "beam.left"),
+                                          boundary(beam.right, "beam.right"))
+    return int(translation) + (rotation is not None)
 
 
 def _check_mesh(model: FEModel) -> None:

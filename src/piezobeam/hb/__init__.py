@@ -2,7 +2,7 @@
 
 Solvers return data; every product has ``plot(ax=None)``.
 
-- :class:`SingleModeOscillator` -- the coefficients of eq. (26)
+- :class:`SingleModeOscillator` -- the coefficients of eq. (26); :func:`mode_oscillator` -- from a system
 - :func:`harmonic_balance` -- every steady state at given (Omega, U0), as :class:`SteadyStates`
 - :func:`amplitude_vs_voltage`, :func:`frequency_response`, :func:`backbone` -- the products
 - :func:`balance_polynomial` -- eq. (31), derived; :func:`paper_eq32_coefficients` -- as printed
@@ -10,6 +10,7 @@ Solvers return data; every product has ``plot(ax=None)``.
 
 from .backbone import Backbone, backbone, free_backbone
 from .balance import balance_polynomial, balance_residual, paper_eq32_coefficients, phase_of
+from .mode import ModeOscillator, mode_oscillator
 from .frf import FrequencyResponse, Jump, frequency_response, jump_points, response_curve
 from .oscillator import SingleModeOscillator
 from .stability import is_stable, residual_jacobian, slow_flow_jacobian
@@ -17,7 +18,7 @@ from .steady import SteadyStates, harmonic_balance
 from .voltage import AmplitudeVoltage, amplitude_vs_voltage, voltage_curve
 
 __all__ = [
-    "SingleModeOscillator", "SteadyStates", "harmonic_balance",
+    "SingleModeOscillator", "SteadyStates", "harmonic_balance", "ModeOscillator", "mode_oscillator",
     "AmplitudeVoltage", "amplitude_vs_voltage", "voltage_curve",
     "FrequencyResponse", "Jump", "frequency_response", "response_curve", "jump_points",
     "Backbone", "backbone", "free_backbone",

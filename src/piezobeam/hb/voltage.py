@@ -105,7 +105,7 @@ class AmplitudeVoltage(StatesView):
         ax.set_xlim(0, np.nanmax(self.voltage))
         ax.set_ylim(0, 1.1 * np.nanmax(np.concatenate([
             s * self.curve_amplitude[np.isfinite(self.curve_voltage)], [np.nanmax(self.amplitude)]])))
-        ax.set_title(f"f = {self.omega / _plot.TWO_PI:.4g} Hz", fontsize="medium")
+        ax.set_title(f"f = {self.omega / _plot.TWO_PI:.6g} Hz", fontsize="medium")
         return self._finish_plot(ax, "voltage amplitude U0 (V)")
 
 
