@@ -176,3 +176,24 @@ def test_mode_shapes_are_mass_orthonormal_and_interpolate_smoothly():
     # the slope is the derivative of the deflection (C1 interpolation)
     np.testing.assert_allclose(np.gradient(phi, x, axis=1)[:, 1:-1], dphi[:, 1:-1], atol=2e-3 * np.abs(dphi).max())
     assert np.all(modes.shapes([0.4])[:, 0] != 0)
+
+
+SUPPORTS = ("clamped", "free", "pinned", "sliding")
+
+
+@pytest.mark.parametrize("left", SUPPORTS)
+@pytest.mark.parametrize("right", SUPPORTS)
+def test_mesh_supports_are_the_modal_boundary_objects(left, right):
+    """The removed DOFs and the rigid-mode count follow the modal solver's supports."""
+    from piezobeam.fem import rigid_mode_count
+    from piezobeam.modal.boundary import BOUNDARY
+
+    system = replace(default_system(), beam=replace(default_system().beam, left=left, right=right),
+                     allow_rigid_modes=True)
+    mesh = build_mesh(system)
+    assert mesh.left is BOUNDARY[left] and mesh.right is BOUNDARY[right]
+    removed = sorted(set(range(mesh.n_dofs)) - set(mesh.free_dofs))
+    expected = [d for d in (0, 1) if BOUNDARY[left].fixed[d]]
+    expected += [mesh.n_dofs - 2 + d for d in (0, 1) if BOUNDARY[right].fixed[d]]
+    assert removed == expected
+    assert (rigid_mode_count(system) > 0) == system.beam.has_rigid_modes

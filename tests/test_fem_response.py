@@ -160,3 +160,20 @@ def test_free_free_beam_settles_with_its_rigid_modes_left_alone():
     r = fe_response(model, 1.01 * 106.7418, 10.0, X_OUT)
     assert r.success and r.settled and r.start.success
     assert r.amplitude_m > 0 and abs(r.input_energy / r.dissipated_energy - 1) < 1e-4
+
+
+def test_plot_marks_the_reported_amplitude_without_an_axis_offset(paper_response):
+    fig = paper_response.plot()
+    fig.canvas.draw()
+    right = fig.axes[1]
+    assert right.yaxis.get_major_formatter().get_offset() == ""
+    levels = [line.get_ydata()[0] for line in right.get_lines()[1:]]
+    assert levels == pytest.approx([1e3 * paper_response.amplitude_m])
+    low, high = right.get_ylim()
+    assert low < 1e3 * paper_response.history[-1] < high
+    assert "(mm)" in right.get_ylabel() and "(s)" in fig.axes[0].get_xlabel()
+
+
+def test_unknown_start_is_a_piezobeam_error(paper_model):
+    with pytest.raises(PiezobeamError, match="unknown start 'still'"):
+        fe_response(paper_model, 15.0, 1.0, X_OUT, start="still")

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
+from piezobeam.cli.frf import command as frf_command
 from piezobeam.cli.simulate import command
 from piezobeam.errors import PiezobeamError, SolverError
 
@@ -57,6 +58,39 @@ def test_sweep_json_has_both_curves(tmp_path):
     assert up["frequency_hz"][0] == pytest.approx(15.3, abs=1e-3)
     assert max(up["amplitude_m"]) > 3 * up["amplitude_m"][0]
     assert png.stat().st_size > 0
+
+
+@pytest.mark.parametrize("given", ["15.58", "15.58 Hz", "0.01558 kHz"])
+def test_json_reports_the_frequency_as_given(given):
+    data = run_json("--voltage", "1", "--frequency", given, "--periods", "6")
+    assert data["frequency_hz"] == 15.58
+
+
+def test_help_says_the_default_frequency_belongs_to_the_ritz_model():
+    text = " ".join(run("--help").output.split())
+    assert "first natural frequency of the chosen Ritz model" in text
+    assert "--basis" in text and "--modes" in text
+
+
+def test_sweep_jumps_carry_the_fields_of_the_frf_jumps():
+    """50 V: the sweep up jumps up, the sweep down jumps down, near the harmonic-balance folds."""
+    data = run_json("--voltage", "50", "--sweep", "15.4", "15.7", "--periods", "20000")
+    hb = CliRunner().invoke(frf_command, ["--voltage", "50", "--band", "15.3", "15.8", "--json"])
+    assert hb.exit_code == 0, hb.output
+    hb_jumps = {j["sweep"]: j for j in json.loads(hb.output)["jumps"]}
+    for name in ("up", "down"):
+        jump = data[f"sweep_{name}"]["jump"]
+        assert set(jump) == set(hb_jumps[name])
+        assert jump["sweep"] == name
+        assert jump["direction"] == name == hb_jumps[name]["direction"]
+        assert (jump["to_m"] > jump["from_m"]) == (jump["direction"] == "up")
+        assert jump["frequency_hz"] == pytest.approx(hb_jumps[name]["frequency_hz"], rel=1e-3)
+
+
+def test_sweep_text_names_the_jump_directions():
+    result = run("--voltage", "50", "--sweep", "15.4", "15.7", "--periods", "20000")
+    assert result.exit_code == 0, result.output
+    assert "largest jump up at" in result.output and "largest jump down at" in result.output
 
 
 def test_bad_input_is_reported():

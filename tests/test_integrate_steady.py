@@ -80,6 +80,20 @@ def test_sweep_up_and_down_follow_different_branches_and_jump_at_the_folds():
     assert up == pytest.approx(upper, rel=0.02) and down == pytest.approx(lower, rel=0.02)
 
 
+def test_sweep_plot_shows_both_sweeps_and_their_jumps():
+    s = sweep(DUFFING, 0.0, FORCE, 0.12, 0.35, periods=4000)
+    ax = s.plot().axes[0]
+    up, down = (next(line for line in ax.lines if line.get_label() == name) for name in ("sweep up", "sweep down"))
+    assert up.get_color() != down.get_color()
+    assert up.get_linestyle() == "-" and down.get_linestyle() == "--" and down.get_zorder() > up.get_zorder()
+    arrows = [a for a in ax.texts if getattr(a, "arrow_patch", None) is not None]
+    assert len(arrows) == 2
+    for arrow, curve in zip(arrows, (s.up, s.down)):
+        f, before, after = curve.jump()
+        assert arrow.xy == pytest.approx((f, after * 1e3)) and arrow.xyann == pytest.approx((f, before * 1e3))
+    assert "(Hz)" in ax.get_xlabel() and "(mm)" in ax.get_ylabel()
+
+
 def test_divergence_is_reported_per_run():
     """A softening oscillator driven out of its potential well escapes; the small drive does not."""
     model = single_mode(d=0.05, eps1=-0.5, f=1.0)

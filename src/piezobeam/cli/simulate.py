@@ -19,7 +19,8 @@ _TABLE_ROWS = 12
 @click.command("simulate")
 @system_argument
 @click.option("--frequency", type=quantity("frequency", minimum=0, strictly=True), default=None,
-              help="Excitation frequency, Hz; default: the model's first natural frequency.")
+              help="Excitation frequency, Hz; default: the first natural frequency of the chosen "
+                   "Ritz model (its --basis and --modes).")
 @click.option("--voltage", type=quantity("voltage", minimum=0), required=True, help="Voltage amplitude U0, V.")
 @click.option("--point", type=quantity("length"), default=None,
               help="Output point x, m or with a unit ('370 mm'); default: the system's.")
@@ -144,7 +145,7 @@ def _sweep(model, x, voltage, sweep_range, periods, rate, tol, context, as_json,
             raise SolverError(f"{curve.message} ({voltage:g} V, {fmin:g} to {fmax:g} Hz)")
     if plot_path is not None:
         result.plot().savefig(plot_path, dpi=150)
-    curves = {name: _curve_record(c) for name, c in (("sweep_up", result.up), ("sweep_down", result.down))}
+    curves = {f"sweep_{name}": _curve_record(name, c) for name, c in (("up", result.up), ("down", result.down))}
     if as_json:
         emit_json({**curves, "rate_hz_per_s": result.rate_hz_per_s, "periods": result.periods,
                    "steps_per_period": result.steps_per_period, **context})
@@ -155,18 +156,28 @@ def _sweep(model, x, voltage, sweep_range, periods, rate, tol, context, as_json,
         _print_curve(name, curve)
 
 
-def _curve_record(curve) -> dict:
+def _jump_record(sweep, curve) -> dict | None:
+    """The curve's largest jump with the fields of ``frf``'s jumps; None if there is none."""
     f, before, after = curve.jump()
+    if not all(math.isfinite(v) for v in (f, before, after)):
+        return None
+    return {"frequency_hz": f, "from_m": before, "to_m": after,
+            "direction": "up" if after > before else "down", "sweep": sweep}
+
+
+def _curve_record(sweep, curve) -> dict:
     return {"frequency_hz": curve.frequency_hz, "amplitude_m": curve.amplitude_m, "peak_m": curve.peak_m,
-            "jump": {"frequency_hz": f, "from_m": before, "to_m": after},
-            "start_settled": curve.start_settled, "message": curve.message}
+            "jump": _jump_record(sweep, curve), "start_settled": curve.start_settled, "message": curve.message}
 
 
 def _print_curve(name, curve) -> None:
-    f, before, after = curve.jump()
+    jump = _jump_record(name, curve)
     i = int(np.argmax(curve.amplitude_m))
+    found = ("no jump found" if jump is None else
+             f"largest jump {jump['direction']} at {jump['frequency_hz']:.6g} Hz from {jump['from_m']:.4e} m "
+             f"to {jump['to_m']:.4e} m")
     click.echo(f"sweep {name}: largest amplitude {curve.amplitude_m[i]:.4e} m at {curve.frequency_hz[i]:.6g} Hz; "
-               f"largest jump at {f:.6g} Hz from {before:.4e} m to {after:.4e} m")
+               + found)
     rows = np.unique(np.linspace(0, curve.frequency_hz.size - 1, _TABLE_ROWS).round().astype(int))
     click.echo(f"  {'frequency Hz':>13} {'amplitude m':>12} {'peak m':>12}")
     for j in rows:

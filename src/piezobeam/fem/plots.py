@@ -26,23 +26,55 @@ def plot_modes(modes, ax=None, points: int = 401):
 
 
 def plot_response(response, axes=None):
-    """w(t) over the last period and the fundamental amplitude per period."""
+    """w(t) over the last period and the fundamental amplitude per period.
+
+    The right panel shows the amplitude of every period of the last run (its time step)
+    together with the reported amplitude (extrapolated to dt -> 0 when Richardson
+    extrapolation was used), on a scale wide enough that a settled run looks flat.
+    """
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import MaxNLocator
 
     if axes is None:
-        fig, axes = plt.subplots(1, 2, figsize=(9.0, 3.6), constrained_layout=True)
+        fig, axes = plt.subplots(1, 2, figsize=(9.6, 3.8), constrained_layout=True)
     else:
         fig = axes[0].figure
     left, right = axes
     left.plot(response.time, 1e3 * response.deflection)
-    left.set_xlabel("t (s) within the last period")
-    left.set_ylabel(f"w({1e3 * response.point:.4g} mm) (mm)")
+    left.set_xlabel("t (s), last period")
+    left.set_ylabel(f"w at x = {1e3 * response.point:.4g} mm (mm)")
     left.set_title(f"{response.frequency_hz:.5g} Hz, {response.voltage_v:.4g} V")
-    right.plot(np.arange(1, len(response.history) + 1), 1e3 * np.asarray(response.history), ".-")
-    right.set_xlabel("period")
+
+    history = 1e3 * np.asarray(response.history, dtype=float)
+    periods = np.arange(1, len(history) + 1)
+    right.plot(periods, history, ".-", label=f"per period, {response.steps_per_period} steps/period")
+    reported = 1e3 * response.amplitude_m
+    shown = list(history[np.isfinite(history)])
+    if np.isfinite(reported):
+        extrapolated = np.isfinite(response.time_step_error_m)
+        label = ("reported, extrapolated to dt \u2192 0" if extrapolated else "reported")
+        right.axhline(reported, color="C3", ls="--", lw=1.2, label=f"{label}: {reported:.6g} mm")
+        shown.append(reported)
+    if shown:
+        low, high = min(shown), max(shown)
+        pad = max(0.05 * (high - low), 1e-3 * max(abs(low), abs(high))) or 1e-3
+        right.set_ylim(low - pad, high + pad)
+    right.ticklabel_format(axis="y", useOffset=False)
+    right.xaxis.set_major_locator(MaxNLocator(integer=True))
+    right.set_xlabel("period of the last run")
     right.set_ylabel("fundamental amplitude (mm)")
-    right.set_title("settled" if response.settled else "not settled")
+    right.set_title(_settling(response, history), fontsize="medium")
+    right.legend(fontsize="small", loc="best")
     return fig
+
+
+def _settling(response, history) -> str:
+    """'settled' or 'not settled', with the last relative change per period."""
+    state = "settled" if response.settled else "not settled"
+    if len(history) > 1 and history[-1] > 0 and np.all(np.isfinite(history[-2:])):
+        change = abs(history[-1] - history[-2]) / history[-1]
+        return f"{state}; last change per period {change:.1e}"
+    return state
 
 
 def plot_amplitudes(voltages, amplitudes, ax=None, label="FE (time integration)", **style):

@@ -22,25 +22,50 @@ from .model import FEModel
 from .modes import fe_modes
 from .newmark import Newmark
 
-__all__ = ["Run", "RunResult", "initial_state", "decay_per_period", "fourier"]
+__all__ = ["Run", "RunResult", "STARTS", "initial_state", "decay_per_period", "fourier"]
 
 
-def initial_state(model, omega, voltage, dt, steps, harmonics, start):
-    """(balance or None, q0, v0, a0); a0 None means: from the equation of motion."""
+def _from_rest(model, omega, voltage, dt, harmonics, guess):
     zero = np.zeros(model.n)
-    if isinstance(start, str) and start not in ("hb", "linear", "rest"):
-        raise PiezobeamError(f"unknown start {start!r}; expected hb, linear or rest")
-    if start == "rest" or voltage == 0:
-        return None, zero, zero.copy(), None
-    hb = None
-    if start != "linear":
-        guess = start if isinstance(start, FEHarmonicBalance) else None
-        hb = harmonic_balance(model, omega, voltage, harmonics=harmonics, time_step=dt, start=guess)
-        if hb.success:
-            return (hb, *hb.state(0.0))
+    return None, zero, zero.copy(), None
+
+
+def _from_linear(model, omega, voltage, dt, harmonics, guess, hb=None):
+    """The linear steady state at the frequency Newmark's trapezoidal rule resolves."""
     warped = 2.0 / dt * np.tan(0.5 * omega * dt)
     Q = voltage * harmonic_response(model, warped)
     return hb, Q.real, (1j * warped * Q).real, (-warped * warped * Q).real
+
+
+def _from_balance(model, omega, voltage, dt, harmonics, guess):
+    """The harmonic balance (from ``guess``), or the linear state if it fails."""
+    hb = harmonic_balance(model, omega, voltage, harmonics=harmonics, time_step=dt, start=guess)
+    if hb.success:
+        return (hb, *hb.state(0.0))
+    return _from_linear(model, omega, voltage, dt, harmonics, guess, hb)
+
+
+# How each named start builds the initial state.
+STARTS = {"hb": _from_balance, "linear": _from_linear, "rest": _from_rest}
+
+
+def initial_state(model, omega, voltage, dt, steps, harmonics, start):
+    """(balance or None, q0, v0, a0); a0 None means: from the equation of motion.
+
+    ``start`` is a key of :data:`STARTS` or an :class:`FEHarmonicBalance` to start the
+    balance from.
+    """
+    if isinstance(start, FEHarmonicBalance):
+        begin, guess = _from_balance, start
+    else:
+        try:
+            begin, guess = STARTS[start], None
+        except (KeyError, TypeError):
+            raise PiezobeamError(f"unknown start {start!r}; expected {', '.join(STARTS)} "
+                                 "or a harmonic balance") from None
+    if voltage == 0:
+        begin = _from_rest
+    return begin(model, omega, voltage, dt, harmonics, guess)
 
 
 def decay_per_period(model: FEModel, omega: float) -> float:

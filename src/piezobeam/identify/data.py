@@ -21,13 +21,14 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import DataError, PiezobeamError
+from .kinds import CURVE_KINDS, CurveKind, curve_kind
 
 __all__ = ["Curve", "KINDS", "read_csv", "read_measurements", "write_csv", "unit_factor"]
 
 #: Curve kinds: amplitude against voltage at a fixed frequency, the peak amplitude of the
 #: resonance against voltage (``frequency_Hz`` is the frequency of the peak), and a
-#: frequency sweep at a fixed voltage.
-KINDS = ("amplitude", "backbone", "sweep")
+#: frequency sweep at a fixed voltage (:mod:`piezobeam.identify.kinds`).
+KINDS = tuple(CURVE_KINDS)
 _KIND_ALIASES = {
     "amplitude": "amplitude", "voltage": "amplitude", "amplitude_vs_voltage": "amplitude",
     "backbone": "backbone", "peak": "backbone", "resonance": "backbone",
@@ -73,8 +74,10 @@ class Curve:
     lines: np.ndarray | None = None
 
     def __post_init__(self):
-        if self.kind not in KINDS:
+        kind = curve_kind(self.kind)
+        if kind is None:
             raise ValueError(f"unknown curve kind {self.kind!r}; expected one of {', '.join(KINDS)}")
+        object.__setattr__(self, "_curve_kind", kind)
         n = np.size(self.amplitude)
         for name in ("voltage", "frequency_hz", "amplitude", "point"):
             value = np.broadcast_to(np.asarray(getattr(self, name), dtype=float), (n,)).copy()
@@ -92,11 +95,14 @@ class Curve:
         return 2.0 * np.pi * self.frequency_hz
 
     @property
+    def curve_kind(self) -> CurveKind:
+        """The :class:`~piezobeam.identify.kinds.CurveKind` named by ``kind``."""
+        return self._curve_kind
+
+    @property
     def abscissa(self) -> tuple[np.ndarray, str]:
         """The swept quantity and its axis label (frequency for a sweep, else voltage)."""
-        if self.kind == "sweep":
-            return self.frequency_hz, "frequency (Hz)"
-        return self.voltage, "voltage amplitude U0 (V)"
+        return self._curve_kind.abscissa(self)
 
     @property
     def name(self) -> str:

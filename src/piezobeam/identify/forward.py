@@ -30,16 +30,21 @@ its frequency (the same condition as :func:`piezobeam.hb.backbone`).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable, Sequence
+from types import MappingProxyType
+from typing import TYPE_CHECKING, Callable, Sequence
 
 import numpy as np
 from numpy.polynomial import polynomial as P
 
 from ..hb.oscillator import SingleModeOscillator
-from .data import Curve
+
+if TYPE_CHECKING:
+    from .data import Curve
+    from .kinds import CurveKind
 
 __all__ = ["ForwardModel", "CurveSetup", "harmonic_balance_solver", "peak_response",
-           "nearest_branch", "choose_mode", "root_sensitivity", "balance_function", "peak_function"]
+           "nearest_branch", "choose_mode", "root_sensitivity", "balance_function", "peak_function",
+           "EQUATIONS"]
 
 Solver = Callable[[SingleModeOscillator, np.ndarray, np.ndarray], tuple]
 
@@ -127,17 +132,28 @@ def peak_function(X, c, d, eps1, g, m, f, omega, voltage):
             - voltage**2 * Q**4)
 
 
-def root_sensitivity(kind: str, k: SingleModeOscillator, X, omega, voltage) -> np.ndarray:
-    """dX/d(d, c, eps1, g) of a root X of the balance (``balance``) or peak (``peak``) equation.
+#: Name -> the equation F(X, c, d, eps1, g, m, f, omega, voltage) = 0 a root X solves.
+EQUATIONS = MappingProxyType({"balance": balance_function, "peak": peak_function})
+
+
+def root_sensitivity(equation, k: SingleModeOscillator, X, omega, voltage) -> np.ndarray:
+    """dX/d(d, c, eps1, g) of a root X of the balance or the peak equation.
 
     Implicit differentiation, -dF/dtheta / dF/dX, with the partial derivatives by complex
     steps (exact to rounding).
+
+    Parameters
+    ----------
+    equation : {'balance', 'peak'} or callable
+        A name of :data:`EQUATIONS` or the equation itself.
+    k : SingleModeOscillator
+    X, omega, voltage : ndarray, shape (n,)
 
     Returns
     -------
     ndarray, shape (n, 4)
     """
-    F = balance_function if kind == "balance" else peak_function
+    F = EQUATIONS[equation] if isinstance(equation, str) else equation
     args = {"X": np.asarray(X, float), "c": k.c, "d": k.d, "eps1": k.eps1, "g": k.g}
     rest = (k.m, k.f, np.asarray(omega, float), np.asarray(voltage, float))
 
@@ -203,6 +219,11 @@ class CurveSetup:
     mode: int
     shape: np.ndarray
 
+    @property
+    def kind(self) -> "CurveKind":
+        """The curve's kind (:mod:`piezobeam.identify.kinds`)."""
+        return self.curve.curve_kind
+
 
 @dataclass(frozen=True, eq=False)
 class ForwardModel:
@@ -242,11 +263,7 @@ class ForwardModel:
 
     def predict_curve(self, setup: CurveSetup, k: SingleModeOscillator) -> np.ndarray:
         """Model amplitude (m) at the points of one curve, shape (n,)."""
-        c = setup.curve
-        if c.kind == "backbone":
-            return setup.shape * peak_response(k, c.voltage)[0]
-        amp, stable = self.solver(k, c.omega, c.voltage)
-        return nearest_branch(setup.shape[:, None] * amp, stable, c.amplitude)
+        return setup.kind.predict(k, setup.shape, setup.curve, self.solver)
 
     def sensitivities(self, coefficients: dict) -> tuple[list, list]:
         """Predictions and their derivatives with respect to ``coefficients_used``.
@@ -261,9 +278,8 @@ class ForwardModel:
         preds, ders = [], []
         for s in self.setups:
             a = self.predict_curve(s, coefficients[s.mode])
-            kind = "peak" if s.curve.kind == "backbone" else "balance"
             X = (a / s.shape) ** 2
-            dX = root_sensitivity(kind, coefficients[s.mode], X, s.curve.omega, s.curve.voltage)
+            dX = s.kind.sensitivity(coefficients[s.mode], X, s.curve)
             with np.errstate(divide="ignore", invalid="ignore"):
                 dA = s.shape[:, None] * dX / (2.0 * np.sqrt(X))[:, None]
             preds.append(a)
@@ -278,9 +294,4 @@ class ForwardModel:
         amplitude : ndarray, shape (n, B)
         stable : ndarray of bool, shape (n, B)
         """
-        shape = float(np.median(setup.shape))
-        if setup.curve.kind == "backbone":
-            a = shape * peak_response(k, voltage)[0]
-            return a[:, None], np.isfinite(a)[:, None]
-        amp, stable = self.solver(k, np.asarray(omega, float), np.asarray(voltage, float))
-        return shape * amp, stable
+        return setup.kind.branches(k, float(np.median(setup.shape)), voltage, omega, self.solver)

@@ -11,12 +11,14 @@ vibrometer data are at the percent level).
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 
 from ..errors import PiezobeamError
 from ..system import PiezoBeam
-from .data import KINDS, Curve
-from .forward import peak_response
+from .data import Curve
+from .kinds import CURVE_KINDS, curve_kind
 from .problem import Problem
 from .validate import model_coefficients
 
@@ -64,8 +66,9 @@ def synthesize(system: PiezoBeam, voltages, frequency_hz=None, point=None, noise
     >>> curve.kind, curve.mode, len(curve)
     ('amplitude', 1, 20)
     """
-    if kind not in KINDS:
-        raise PiezobeamError(f"unknown kind {kind!r}; expected one of {', '.join(KINDS)}")
+    spec = curve_kind(kind)
+    if spec is None:
+        raise PiezobeamError(f"unknown kind {kind!r}; expected one of {', '.join(CURVE_KINDS)}")
     try:
         noise = float(noise)
     except (TypeError, ValueError):
@@ -76,53 +79,18 @@ def synthesize(system: PiezoBeam, voltages, frequency_hz=None, point=None, noise
     x = system.check_point(system.default_point if point is None else point, "point")
     if np.ndim(x) != 0:
         raise PiezobeamError(f"point: expected one position, got {np.size(x)}")
-    U, f = _grid(kind, voltages, frequency_hz)
+    U, f = spec.synthetic_points(voltages, frequency_hz)
     probe_f = f if frequency_hz is not None else np.ones_like(U)
-    probe = Curve(kind if kind != "backbone" else "amplitude", U, probe_f, np.zeros(U.size),
-                  np.full(U.size, x), mode=mode if mode is not None else (None if frequency_hz is not None else 1))
+    probe = Curve(spec.name, U, probe_f, np.zeros(U.size), np.full(U.size, x),
+                  mode=mode if mode is not None else (None if frequency_hz is not None else 1))
     problem = Problem.build(system, (probe,), material, modal, solver)
     setup = problem.forward.setups[0]
     co = model_coefficients(problem, system)[setup.mode]
     if frequency_hz is None:
         f = np.full(U.size, co.natural_frequency / (2 * np.pi))
-    if kind == "backbone":
-        A, omega = peak_response(co, U)
-        f = np.where(np.isfinite(omega), omega / (2 * np.pi), f)
-    else:
-        amp, stable = problem.forward.solver(co, 2 * np.pi * f, U)
-        A = _follow(amp, stable, U if kind == "amplitude" else f)
+    A, f = spec.record(co, U, f, problem.forward.solver)
     A = A * setup.shape
     rng = np.random.default_rng(seed)
     measured = np.maximum(A * (1.0 + noise * rng.standard_normal(A.size)), 0.0)
-    return Curve(kind, U, f, measured, np.full(U.size, x), mode=setup.mode + 1, label=label)
-
-
-def _grid(kind, voltages, frequency_hz):
-    U = np.atleast_1d(np.asarray(voltages, float))
-    f = None if frequency_hz is None else np.atleast_1d(np.asarray(frequency_hz, float))
-    if kind == "sweep":
-        if f is None or U.size != 1:
-            raise PiezobeamError("a sweep needs one voltage and an array of frequencies")
-        return np.full(f.size, U[0]), f
-    if f is not None and f.size not in (1, U.size):
-        raise PiezobeamError("frequency_hz must be one value or one per voltage")
-    if np.any(U < 0) or (f is not None and np.any(f <= 0)):
-        raise PiezobeamError("voltages must not be negative and frequencies must be positive")
-    return U, (np.broadcast_to(f, U.shape).copy() if f is not None else np.ones_like(U))
-
-
-def _follow(amp, stable, abscissa):
-    """Continuation: in increasing ``abscissa``, the stable branch nearest the previous one."""
-    order = np.argsort(abscissa, kind="stable")
-    out = np.full(abscissa.size, np.nan)
-    previous = 0.0
-    for i in order:
-        ok = np.isfinite(amp[i]) & stable[i]
-        if not ok.any():
-            ok = np.isfinite(amp[i])
-        if not ok.any():
-            continue
-        candidates = np.where(ok, amp[i], np.nan)
-        previous = candidates[np.nanargmin(np.abs(candidates - previous))]
-        out[i] = previous
-    return out
+    curve = Curve(spec.name, U, f, measured, np.full(U.size, x), mode=setup.mode + 1)
+    return replace(curve, label=label or spec.label(curve))

@@ -59,17 +59,6 @@ def validate(system: PiezoBeam, curve: Curve, *, material=None, modal=None, solv
     co = model_coefficients(problem, system)
     setup = problem.forward.setups[0]
     prediction = problem.forward.predict(co)[0]
-    grid, voltage, omega = _grid(curve, points)
+    grid, voltage, omega = setup.kind.grid(curve, points)
     amp, stable = problem.forward.branches(setup, co[setup.mode], voltage, omega)
     return Validation(curve, prediction, setup.mode + 1, grid, amp, stable)
-
-
-def _grid(curve: Curve, points: int):
-    """(abscissa, voltage, omega) of a fine grid over the curve's range."""
-    if curve.kind == "sweep":
-        lo, hi = float(np.min(curve.frequency_hz)), float(np.max(curve.frequency_hz))
-        pad = 0.05 * (hi - lo)
-        f = np.linspace(max(lo - pad, 1e-6), hi + pad, points)
-        return f, np.full(points, float(np.median(curve.voltage))), 2 * np.pi * f
-    u = np.linspace(0.0, 1.05 * float(np.max(curve.voltage)), points)
-    return u, u, np.full(points, 2 * np.pi * float(np.median(curve.frequency_hz)))

@@ -103,7 +103,11 @@ def _amplitude_curve(ax, result, i) -> None:
 
 
 def plot_sweep(result, fig=None):
-    """Fundamental amplitude against instantaneous frequency, sweep up and down together.
+    """Fundamental amplitude (mm) against instantaneous frequency (Hz), sweep up and down together.
+
+    The sweep up is solid, the sweep down dashed on top of it; each curve's jump
+    (:meth:`SweepCurve.jump`) is marked by a vertical arrow from the amplitude before to
+    the amplitude after.
 
     Parameters
     ----------
@@ -116,17 +120,35 @@ def plot_sweep(result, fig=None):
     """
     fig = _figure(fig, (6.4, 4.2))
     ax = fig.subplots()
-    for curve, name, color, mark in ((result.up, "sweep up", "C0", ">"),
-                                     (result.down, "sweep down", "C3", "<")):
+    # the down sweep dashed and on top, so the up sweep stays visible where they coincide
+    for curve, name, style in ((result.up, "sweep up", _UP), (result.down, "sweep down", _DOWN)):
         if curve.frequency_hz.size == 0:
             continue
-        ax.plot(curve.frequency_hz, curve.amplitude_m * _MM, color=color, lw=1.2,
-                label=name if curve.success else f"{name} (diverged)")
+        color = style["color"]
+        ax.plot(curve.frequency_hz, curve.amplitude_m * _MM, color=color, ls=style["ls"], lw=style["lw"],
+                zorder=style["zorder"], label=name if curve.success else f"{name} (diverged)")
         step = max(1, curve.frequency_hz.size // 8)
-        ax.plot(curve.frequency_hz[step // 2::step], curve.amplitude_m[step // 2::step] * _MM, mark,
-                color=color, ms=5)
+        ax.plot(curve.frequency_hz[step // 2::step], curve.amplitude_m[step // 2::step] * _MM,
+                style["marker"], color=color, ms=5, zorder=style["zorder"])
+        _jump_arrow(ax, curve, name, color, style["zorder"] + 1)
     ax.set_xlabel("excitation frequency (Hz)")
     ax.set_ylabel("fundamental amplitude at the point (mm)")
+    ax.set_ylim(bottom=0)
     ax.set_title(f"slow sweep, {result.voltage:.4g} V, {result.rate_hz_per_s:.3g} Hz/s", fontsize="medium")
     ax.legend()
     return fig
+
+
+_UP = {"color": "C0", "ls": "-", "lw": 1.6, "marker": ">", "zorder": 2}
+_DOWN = {"color": "C3", "ls": "--", "lw": 1.2, "marker": "<", "zorder": 3}
+
+
+def _jump_arrow(ax, curve, name, color, zorder) -> None:
+    """A vertical arrow at the curve's largest jump (``SweepCurve.jump``), as in the frf plot."""
+    f, before, after = curve.jump()
+    if not all(np.isfinite((f, before, after))):
+        return
+    ax.annotate("", xy=(f, after * _MM), xytext=(f, before * _MM), zorder=zorder,
+                arrowprops=dict(arrowstyle="->", color=color, lw=1.2, shrinkA=0, shrinkB=0))
+    ax.plot([], [], color=color, marker=r"$\uparrow$" if after > before else r"$\downarrow$", ls="none",
+            ms=9, label=f"{name}: jump at {f:.5g} Hz")

@@ -205,7 +205,8 @@ class FrequencySweep:
         return self.up.success and self.down.success
 
     def plot(self, fig=None):
-        """Amplitude against instantaneous frequency, sweep up and down on one axis."""
+        """Amplitude against instantaneous frequency, sweep up (solid) and down (dashed) on one
+        axis, with an arrow at each sweep's jump.  Returns a matplotlib Figure."""
         from .plotting import plot_sweep
 
         return plot_sweep(self, fig)
