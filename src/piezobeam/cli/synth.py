@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from dataclasses import replace
 from pathlib import Path
 
 import click
@@ -36,7 +35,8 @@ __all__ = ["command"]
               help="Override the system file's convention.")
 @click.option("--amplitude-unit", default="mm", show_default=True,
               help="Length unit of the amplitudes (mm, um, m ...).")
-@click.option("--label", default="", help="Curve label written in the curve column.")
+@click.option("--label", default="",
+              help="Curve label written in the curve column (default e.g. amplitude-mode1-15.42Hz).")
 @click.option("--out", type=click.Path(dir_okay=False, path_type=Path), required=True,
               help="CSV file to write.")
 def command(file, voltage_range, count, frequency, mode, kind, noise, seed, point, convention,
@@ -60,8 +60,6 @@ def command(file, voltage_range, count, frequency, mode, kind, noise, seed, poin
         system.check_point(point, "--point")
     curve = synthesize(system, np.linspace(vmin, vmax, count), frequency, point, noise=noise,
                        seed=seed, kind=kind, mode=mode, label=label)
-    at = f"-{curve.frequency_hz[0]:.5g}Hz" if kind == "amplitude" else ""
-    curve = replace(curve, label=label or f"{kind}-mode{curve.mode}{at}")
     comment = (f"synthetic {kind} curve of {file or 'the paper set-up'} ({system.convention} "
                f"convention), mode {curve.mode}, relative noise {noise:g}, seed {seed}")
     write_csv(out, curve, amplitude_unit=amplitude_unit, comment=comment)

@@ -27,12 +27,13 @@ from .coefficients import MATERIAL_PARAMETERS, scale_stiffness
 from .parameters import FREQUENCY_SCALE, PRIORITY, UNITS, ParameterSpace, check_names
 from .problem import Problem
 from .result import Calibration, Estimate, FitResult
-from .statistics import NO_EFFECT, central_jacobian, independent_set, subspaces
+from .statistics import (NO_EFFECT, ROBUST_LOSSES, RobustLoss, central_jacobian, independent_set,
+                         robust_loss, subspaces)
 
 __all__ = ["fit", "LOSSES", "structural_rows", "full_vector", "start_points", "estimates",
            "calibration"]
 
-LOSSES = ("linear", "soft_l1", "huber", "cauchy", "arctan")
+LOSSES = tuple(ROBUST_LOSSES)
 _STRUCTURAL_RTOL = 1e-8
 SCREEN = 16  # spread points evaluated per starting point kept
 SPREAD = 1.5  # decades either side of the start
@@ -110,8 +111,10 @@ def fit(system, curves, parameters=("youngs_modulus_2", "d31_2"), *, material=No
     True
     """
     names = check_names(parameters)
-    if loss not in LOSSES:
-        raise PiezobeamError(f"unknown loss {loss!r}; expected one of {', '.join(LOSSES)}")
+    try:
+        robust = robust_loss(loss)
+    except ValueError:
+        raise PiezobeamError(f"unknown loss {loss!r}; expected one of {', '.join(LOSSES)}") from None
     if calibrate_frequency and natural_frequency_hz is not None:
         raise PiezobeamError("give either calibrate_frequency or natural_frequency_hz, not both")
     if int(starts) < 1:
@@ -129,14 +132,15 @@ def fit(system, curves, parameters=("youngs_modulus_2", "d31_2"), *, material=No
     space = ParameterSpace.build(scale_stiffness(system, problem.frequency_scale), problem.material,
                                  names, problem.strain_reference, low, start, bounds,
                                  frequency_scale=1.0 if calibrate_frequency else None)
-    run = _Run(problem, space, loss, f_scale, tolerance, max_nfev)
+    run = _Run(problem, space, robust, f_scale, tolerance, max_nfev)
     return run.execute(int(starts), seed, rtol, cal_mode, progress, calibrate_frequency)
 
 
 class _Run:
     """One fit: counts evaluations and carries the pieces between the steps."""
 
-    def __init__(self, problem: Problem, space: ParameterSpace, loss, f_scale, tolerance, max_nfev):
+    def __init__(self, problem: Problem, space: ParameterSpace, loss: RobustLoss, f_scale, tolerance,
+                 max_nfev):
         self.problem, self.space = problem, space
         self.loss, self.f_scale, self.tol, self.max_nfev = loss, float(f_scale), tolerance, max_nfev
         self.nfev = 0
@@ -160,7 +164,7 @@ class _Run:
         x0 = np.clip(x0, lo, hi)
         max_nfev = self.max_nfev or 50 + 25 * x0.size
         return least_squares(self.residual_function(space), x0, jac=self.jacobian_function(space),
-                             bounds=(lo, hi), loss=self.loss, f_scale=self.f_scale, method="trf",
+                             bounds=(lo, hi), loss=self.loss.name, f_scale=self.f_scale, method="trf",
                              x_scale=1.0, ftol=self.tol, xtol=self.tol, gtol=self.tol,
                              max_nfev=max_nfev)
 

@@ -40,16 +40,18 @@ def plot_validation(v, ax=None):
     ax.plot(x, v.prediction * _MM, ".", color="C3", ms=4, label="model at data")
     ax.set_xlabel(label)
     ax.set_ylabel(f"amplitude at x = {np.median(c.point) * _MM:.0f} mm (mm)")
-    where = {"amplitude": f" at {np.median(c.frequency_hz):.5g} Hz",
-             "sweep": f" at {np.median(c.voltage):.4g} V"}.get(c.kind, "")
-    ax.set_title(f"{c.name}, mode {v.mode}{where}", fontsize="medium")
+    ax.set_title(f"{c.name}, mode {v.mode}{c.curve_kind.fixed(c)}", fontsize="medium")
     ax.set_ylim(bottom=0)
     ax.legend(fontsize="small", loc="best")
     return ax
 
 
 def plot_fit(result, fig=None):
-    """One panel per curve (data and fitted model) above a residual panel.
+    """One panel per curve (data and fitted model) above the residuals.
+
+    The residuals are drawn against each curve's swept quantity, one panel per quantity
+    (voltage for amplitude curves and backbones, frequency for sweeps), each curve with its
+    own marker and legend entry.
 
     Parameters
     ----------
@@ -63,25 +65,39 @@ def plot_fit(result, fig=None):
     import matplotlib.pyplot as plt
 
     n = len(result.curves)
+    panels = _residual_panels(result)
     if fig is None:
-        fig = plt.figure(figsize=(6.4, 3.2 * n + 2.6))
-    grid = fig.add_gridspec(n + 1, 1, height_ratios=[3] * n + [2])
+        fig = plt.figure(figsize=(6.4, 3.2 * n + 2.6 * len(panels)))
+    grid = fig.add_gridspec(n + len(panels), 1, height_ratios=[3] * n + [2] * len(panels))
     for i, curve in enumerate(result.curves):
         ax = fig.add_subplot(grid[i])
         result.validate(curve).plot(ax)
-    ax = fig.add_subplot(grid[n])
-    start = 0
-    for i, curve in enumerate(result.curves):
-        r = result.residuals[start:start + len(curve)]
-        start += len(curve)
-        x, label = curve.abscissa
-        ax.plot(x, r * (100 if result.residual_kind == "relative" else 1), "o-", ms=3,
-                label=curve.name)
-    ax.axhline(0.0, color="0.5", lw=0.8)
-    ax.set_xlabel("voltage (V) / frequency (Hz)" if n > 1 else label)
-    ax.set_ylabel("residual (%)" if result.residual_kind == "relative" else "residual (rel. to max)")
-    ax.legend(fontsize="small", loc="best")
+    relative = result.residual_kind == "relative"
+    for j, (label, entries) in enumerate(panels.items()):
+        ax = fig.add_subplot(grid[n + j])
+        for i, x, r in entries:
+            ax.plot(x, r * (100 if relative else 1), "-", marker=_MARKERS[i % len(_MARKERS)], ms=4,
+                    color=f"C{i % 10}", label=result.curves[i].name)
+        ax.axhline(0.0, color="0.5", lw=0.8)
+        ax.set_xlabel(label)
+        ax.set_ylabel("residual (%)" if relative else "residual (rel. to max)")
+        ax.legend(fontsize="small", loc="best")
     fig.suptitle(f"fit of {', '.join(result.parameters)} ({result.convention} convention)",
                  fontsize="medium")
     fig.tight_layout()
     return fig
+
+
+_MARKERS = ("o", "s", "^", "D", "v", "P", "X", "*")
+
+
+def _residual_panels(result) -> dict:
+    """Axis label -> [(curve index, abscissa, residuals)], in the order the labels first occur."""
+    panels: dict = {}
+    start = 0
+    for i, curve in enumerate(result.curves):
+        r = np.asarray(result.residuals[start:start + len(curve)])
+        start += len(curve)
+        x, label = curve.abscissa
+        panels.setdefault(label, []).append((i, x, r))
+    return panels

@@ -24,11 +24,13 @@ dimensionless coordinates x = v / scale of :mod:`piezobeam.identify.parameters`:
 from __future__ import annotations
 
 from dataclasses import dataclass
+from types import MappingProxyType
+from typing import Callable, Mapping
 
 import numpy as np
 
 __all__ = ["central_jacobian", "pseudo_covariance", "Subspaces", "subspaces", "irls_weights",
-           "independent_set"]
+           "independent_set", "RobustLoss", "ROBUST_LOSSES", "robust_loss"]
 
 NULL_COMPONENT = 1e-3  # largest null-space component of a parameter counted as determined
 NO_EFFECT = 1e-9  # column norm below which a parameter does not move the residuals
@@ -65,20 +67,70 @@ def central_jacobian(fun, x, lower, upper, step=1e-5):
     return J
 
 
+@dataclass(frozen=True)
+class RobustLoss:
+    """One of scipy's robust losses rho(z), z = (r / f_scale)^2.
+
+    Attributes
+    ----------
+    name : str
+        As :func:`scipy.optimize.least_squares` names it.
+    derivative : callable
+        rho'(z), elementwise: the IRLS weight of a residual.
+    """
+
+    name: str
+    derivative: Callable[[np.ndarray], np.ndarray]
+
+    def weights(self, residuals, f_scale: float) -> np.ndarray:
+        """rho'(z) at z = (r / f_scale)^2, shape (n,)."""
+        return self.derivative((np.asarray(residuals) / f_scale) ** 2)
+
+
+def _linear(z):
+    return np.ones_like(z)
+
+
+def _soft_l1(z):
+    return 1.0 / np.sqrt(1.0 + z)
+
+
+def _huber(z):
+    return np.where(z <= 1.0, 1.0, 1.0 / np.sqrt(np.maximum(z, 1.0)))
+
+
+def _cauchy(z):
+    return 1.0 / (1.0 + z)
+
+
+def _arctan(z):
+    return 1.0 / (1.0 + z * z)
+
+
+#: Loss name -> RobustLoss, for every loss of scipy's least_squares.
+ROBUST_LOSSES: Mapping[str, RobustLoss] = MappingProxyType({
+    loss.name: loss for loss in (RobustLoss("linear", _linear), RobustLoss("soft_l1", _soft_l1),
+                                 RobustLoss("huber", _huber), RobustLoss("cauchy", _cauchy),
+                                 RobustLoss("arctan", _arctan))})
+
+
+def robust_loss(name: str) -> RobustLoss:
+    """The RobustLoss called ``name``.
+
+    Raises
+    ------
+    ValueError
+        For an unknown name.
+    """
+    try:
+        return ROBUST_LOSSES[name]
+    except (KeyError, TypeError):
+        raise ValueError(f"unknown loss {name!r}; expected one of {', '.join(ROBUST_LOSSES)}") from None
+
+
 def irls_weights(residuals, loss: str, f_scale: float) -> np.ndarray:
-    """rho'(z) of scipy's robust losses at z = (r / f_scale)^2, shape (n,)."""
-    z = (np.asarray(residuals) / f_scale) ** 2
-    if loss == "linear":
-        return np.ones_like(z)
-    if loss == "soft_l1":
-        return 1.0 / np.sqrt(1.0 + z)
-    if loss == "huber":
-        return np.where(z <= 1.0, 1.0, 1.0 / np.sqrt(np.maximum(z, 1.0)))
-    if loss == "cauchy":
-        return 1.0 / (1.0 + z)
-    if loss == "arctan":
-        return 1.0 / (1.0 + z * z)
-    raise ValueError(f"unknown loss {loss!r}")
+    """rho'(z) of scipy's robust loss called ``loss`` at z = (r / f_scale)^2, shape (n,)."""
+    return robust_loss(loss).weights(residuals, f_scale)
 
 
 def pseudo_covariance(data: "Subspaces", sigma2: float) -> np.ndarray:

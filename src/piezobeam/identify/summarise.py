@@ -7,7 +7,7 @@ import numpy as np
 from .explain import describe, suggestions
 from .parameters import FREQUENCY_SCALE
 from .result import Combination, FitResult
-from .statistics import irls_weights, pseudo_covariance, subspaces
+from .statistics import pseudo_covariance, subspaces
 
 __all__ = ["summarise"]
 
@@ -33,7 +33,7 @@ def summarise(run, sub, best, x_full, rtol, cal_mode, calibrated, start_costs,
     fun = run.residual_function(space)
     J = run.jacobian_function(space)(x_full)
     r = fun(x_full)
-    w = irls_weights(r, run.loss, run.f_scale)
+    w = run.loss.weights(r, run.f_scale)
     Jw, rw = J * np.sqrt(w)[:, None], r * np.sqrt(w)
     data = subspaces(Jw, rtol)
     rows, labels = structural_rows(problem, space, x_full)
@@ -63,7 +63,7 @@ def summarise(run, sub, best, x_full, rtol, cal_mode, calibrated, start_costs,
         combinations=combos, derived=derived,
         cost=float(best.cost), nfev=int(run.nfev), success=bool(best.success),
         message=str(best.message), residuals=r, residual_kind=problem.residual_kind,
-        loss=run.loss, convention=problem.system.convention, material=problem.material,
+        loss=run.loss.name, convention=problem.system.convention, material=problem.material,
         system=fitted_system, curves=problem.curves, predictions=predictions,
         calibration=cal,
         warnings=tuple(_warnings(params, names_bad, predictions, best, cov, identifiable, space)

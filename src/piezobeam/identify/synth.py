@@ -46,11 +46,15 @@ def synthesize(system: PiezoBeam, voltages, frequency_hz=None, point=None, noise
     kind : {'amplitude', 'backbone', 'sweep'}
     mode : int, optional
         1-based mode; default the mode nearest ``frequency_hz``, else 1.
+    label : str, optional
+        Default: kind, mode and what is held fixed, e.g. ``amplitude-mode1-15.58Hz``,
+        ``sweep-mode1-20V``, ``backbone-mode2`` (:meth:`CurveKind.label
+        <piezobeam.identify.kinds.CurveKind.label>`).
 
     Returns
     -------
     Curve
-        With ``mode`` recorded.
+        With ``mode`` and ``label`` recorded.
 
     Raises
     ------
@@ -63,8 +67,8 @@ def synthesize(system: PiezoBeam, voltages, frequency_hz=None, point=None, noise
     >>> import numpy as np
     >>> from piezobeam.system import default_system
     >>> curve = synthesize(default_system(), np.linspace(5, 100, 20), 15.58, seed=1)
-    >>> curve.kind, curve.mode, len(curve)
-    ('amplitude', 1, 20)
+    >>> curve.kind, curve.mode, len(curve), curve.label
+    ('amplitude', 1, 20, 'amplitude-mode1-15.58Hz')
     """
     spec = curve_kind(kind)
     if spec is None:

@@ -1,20 +1,31 @@
-"""The report's steps: what a step is, what it returns, and the ordered registry.
+"""The report's steps: what a step is, what it returns, and the built-in steps.
 
-A step is a small function ``step(ctx) -> StepOutput``.  It computes one part of the
-paper's study from the :class:`~piezobeam.report.context.Context` (the system, the grid
-settings and shared caches), draws one figure and says in a sentence what the figure shows.
-Steps are independent of each other: each may fail without affecting the others.
+A step is a small function ``step(ctx) -> StepOutput`` wrapped in a :class:`Step` (name,
+title, place in the paper).  It computes one part of the paper's study from the
+:class:`~piezobeam.report.context.Context` (the system, the grid settings and shared
+caches), draws one figure and says in a sentence what the figure shows.  Steps are
+independent of each other: each may fail without affecting the others.
 
-New steps are added with the :func:`register` decorator; :data:`STEPS` holds them in the
-order they appear in the report.
+The study's own steps are fixed: :func:`builtin_steps` gives them in report order and
+:data:`STEPS` by name, both read-only.  Other steps are made with the :func:`step`
+decorator (or :class:`Step`) and passed to :func:`~piezobeam.report.run_report` explicitly::
+
+    @step("extra", "An extra step")
+    def extra(ctx):
+        return StepOutput("Nothing to see.")
+
+    run_report(system, "out", steps=[*builtin_steps(), extra])
 """
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
+from functools import lru_cache
+from types import MappingProxyType
 from typing import Any, Callable
 
-__all__ = ["Step", "StepOutput", "Table", "STEPS", "register", "registered_steps"]
+__all__ = ["Step", "StepOutput", "Table", "STEPS", "step", "builtin_steps", "steps_by_name"]
 
 
 @dataclass(frozen=True)
@@ -99,28 +110,74 @@ class Step:
         return self.function(ctx)
 
 
-STEPS: dict[str, Step] = {}
+def step(name: str, title: str, paper: str = ""):
+    """Decorator making ``function(ctx) -> StepOutput`` the :class:`Step` ``name``.
 
-
-def register(name: str, title: str, paper: str = ""):
-    """Decorator adding ``function(ctx) -> StepOutput`` to :data:`STEPS` as step ``name``.
+    The step is not added anywhere: pass it to :func:`~piezobeam.report.run_report`.
 
     Examples
     --------
-    >>> @register("example", "An example step")        # doctest: +SKIP
+    >>> @step("example", "An example step")
     ... def example(ctx):
     ...     return StepOutput("Nothing to see.")
+    >>> example.name, example.title
+    ('example', 'An example step')
     """
 
-    def decorate(function):
-        STEPS[name] = Step(name, title, function, paper)
-        return function
+    def decorate(function) -> Step:
+        return Step(name, title, function, paper)
 
     return decorate
 
 
-def registered_steps() -> list[Step]:
-    """The registered steps in report order (the order of registration)."""
-    from . import steps  # noqa: F401  (registers the study's steps)
+def steps_by_name(steps: Iterable[Step]) -> dict[str, Step]:
+    """``{step.name: step}`` in the given order.
 
-    return list(STEPS.values())
+    Raises
+    ------
+    TypeError
+        For an item that is not a :class:`Step`.
+    ValueError
+        For two steps of the same name (their files would overwrite each other).
+    """
+    out: dict[str, Step] = {}
+    for s in steps:
+        if not isinstance(s, Step):
+            raise TypeError(f"expected a report Step, got {type(s).__name__}: {s!r}")
+        if s.name in out:
+            raise ValueError(f"two report steps are called {s.name!r}")
+        out[s.name] = s
+    return out
+
+
+@lru_cache(maxsize=None)
+def _builtin() -> Mapping[str, Step]:
+    from .steps import BUILTIN  # imported on first use: the steps load the models and matplotlib
+
+    return MappingProxyType(steps_by_name(BUILTIN))
+
+
+def builtin_steps() -> tuple[Step, ...]:
+    """The study's steps in report order (the default of :func:`~piezobeam.report.run_report`)."""
+    return tuple(_builtin().values())
+
+
+class _BuiltinSteps(Mapping):
+    """Read-only ``name -> Step`` of the study's steps in report order, loaded on first use."""
+
+    def __getitem__(self, name: str) -> Step:
+        return _builtin()[name]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(_builtin())
+
+    def __len__(self) -> int:
+        return len(_builtin())
+
+    def __repr__(self) -> str:
+        return f"STEPS({', '.join(self)})"
+
+
+#: The study's steps by name, in report order; read-only (run other steps by passing them
+#: to :func:`~piezobeam.report.run_report`).
+STEPS: Mapping[str, Step] = _BuiltinSteps()

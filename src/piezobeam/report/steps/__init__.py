@@ -1,11 +1,18 @@
-"""The steps of the paper's study, registered in report order on import."""
+"""The steps of the paper's study, in report order (:data:`BUILTIN`)."""
 
-from . import modes  # noqa: F401  (1) linear modes, section 4.1
-from . import coefficients  # noqa: F401  (2) single-mode coefficients, eqs. (26)-(28)
-from . import voltage  # noqa: F401  (3) amplitude vs voltage, Figs. 2-3
-from . import backbone  # noqa: F401  (4) second-resonance backbone, Fig. 4
-from . import verification  # noqa: F401  (5) Ritz vs FE vs time integration, Fig. 5
-from . import frequency  # noqa: F401  (6) frequency responses with jumps, section 4.3
-from . import spectra  # noqa: F401  (7) spectra of symmetric and shifted layouts, section 7
-from . import identification  # noqa: F401  (8) identification round trip, section 5
-from . import convergence  # noqa: F401  (9) mode-count convergence, section 5
+from ..registry import Step
+from . import (backbone, coefficients, convergence, frequency, identification, modes, spectra,
+               verification, voltage)
+
+#: The study's steps in report order.
+BUILTIN: tuple[Step, ...] = (
+    modes.linear_modes,  # (1) linear modes, section 4.1
+    coefficients.single_mode_coefficients,  # (2) single-mode coefficients, eqs. (26)-(28)
+    voltage.amplitude_vs_voltage,  # (3) amplitude vs voltage, Figs. 2-3
+    backbone.second_resonance_backbone,  # (4) second-resonance backbone, Fig. 4
+    verification.ritz_fe_time,  # (5) Ritz vs FE vs time integration, Fig. 5
+    frequency.frequency_responses,  # (6) frequency responses with jumps, section 4.3
+    spectra.spectra,  # (7) spectra of symmetric and shifted layouts, section 7
+    identification.identification,  # (8) identification round trip, section 5
+    convergence.mode_convergence,  # (9) mode-count convergence, section 5
+)

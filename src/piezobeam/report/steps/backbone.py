@@ -14,7 +14,7 @@ import warnings
 import numpy as np
 
 from ..figures import new_figure, shade_extrapolated
-from ..registry import StepOutput, Table, register
+from ..registry import StepOutput, Table, step
 
 BAND = (0.9, 1.02)  # Omega / omega_2 searched for the peak
 
@@ -70,7 +70,7 @@ def _figure(ctx, voltage, peak_mm, peak_hz, linear_mm, free_hz, free_mm, limit_m
     return fig
 
 
-@register("backbone", "Second-resonance backbone", paper="Fig. 4")
+@step("backbone", "Second-resonance backbone", paper="Fig. 4")
 def second_resonance_backbone(ctx) -> StepOutput:
     """Peak amplitude and its frequency against voltage near the second natural frequency."""
     from ...hb import free_backbone

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..figures import new_figure, shade_extrapolated
-from ..registry import StepOutput, Table, register
+from ..registry import StepOutput, Table, step
 
 NAMES = ("m", "d", "c", "eps1", "f", "g", "q", "h")
 CONVENTIONS = ("paper", "consistent")
@@ -48,7 +48,7 @@ def _figure(ctx, oscs):
     return fig
 
 
-@register("coefficients", "Single-mode coefficients", paper="eqs. (26)-(28)")
+@step("coefficients", "Single-mode coefficients", paper="eqs. (26)-(28)")
 def single_mode_coefficients(ctx) -> StepOutput:
     """m, d, c, eps1, f, g (and q, h) of modes 1 and 2 under both conventions."""
     oscs = _coefficients(ctx)

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..figures import new_figure, shade_extrapolated
-from ..registry import StepOutput, Table, register
+from ..registry import StepOutput, Table, step
 
 BASES = ("piezo", "bare")
 
@@ -49,7 +49,7 @@ def _figure(ctx, counts, amp, limit, voltage, f1):
     return fig
 
 
-@register("convergence", "Convergence with the number of shape functions", paper="section 5")
+@step("convergence", "Convergence with the number of shape functions", paper="section 5")
 def mode_convergence(ctx) -> StepOutput:
     """Amplitude near the first resonance with 1-4 shape functions of either basis."""
     system = ctx.system

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..figures import new_figure, shade_extrapolated
-from ..registry import StepOutput, Table, register
+from ..registry import StepOutput, Table, step
 
 
 def _hb(ctx, system, mode, voltage, band):
@@ -78,7 +78,7 @@ def _case_data(fr, sw):
             "sweep_rate_hz_per_s": sw.rate_hz_per_s}
 
 
-@register("frequency", "Frequency responses with jumps", paper="section 4.3")
+@step("frequency", "Frequency responses with jumps", paper="section 4.3")
 def frequency_responses(ctx) -> StepOutput:
     """HB branches and time-integration sweeps near modes 1 and 2 (the system's convention)."""
     system = ctx.system

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from ..figures import new_figure, shade_extrapolated
-from ..registry import StepOutput, Table, register
+from ..registry import StepOutput, Table, step
 
 FITTED = ("youngs_modulus_2", "d31_2")
 ALL = ("youngs_modulus_1", "youngs_modulus_2", "d31_1", "d31_2")
@@ -108,7 +108,7 @@ def _keys(result, analysis, material, noise):
     return keys
 
 
-@register("identification", "Identification round trip", paper="section 5, Table 2")
+@step("identification", "Identification round trip", paper="section 5, Table 2")
 def identification(ctx) -> StepOutput:
     """Fit E_c^(2), d31^(2) to synthetic Fig. 3/Fig. 4 data; identifiability of all four."""
     truth = ctx.system

@@ -6,7 +6,7 @@ import numpy as np
 
 from ..context import PAPER_FIRST_FREQUENCY
 from ..figures import new_figure
-from ..registry import StepOutput, Table, register
+from ..registry import StepOutput, Table, step
 
 
 def _normalised_shapes(modal, x, count):
@@ -28,7 +28,7 @@ def _figure(ctx, x, phi, freq):
     return fig
 
 
-@register("modes", "Linear modes and shapes", paper="section 4.1")
+@step("modes", "Linear modes and shapes", paper="section 4.1")
 def linear_modes(ctx) -> StepOutput:
     """Natural frequencies of the first modes with and without the patches."""
     count = ctx.settings.n_modes

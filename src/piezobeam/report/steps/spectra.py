@@ -20,7 +20,7 @@ from dataclasses import replace
 import numpy as np
 
 from ..figures import new_figure
-from ..registry import StepOutput, Table, register
+from ..registry import StepOutput, Table, step
 
 TOL = 1e-8  # settling tolerance of the time integration (relative change of the fundamental)
 FLOOR = 10 * TOL  # harmonics below this fraction of the fundamental are numerically zero
@@ -104,7 +104,7 @@ def _sentence(keys) -> str:
             "{strain_sym:.2e} and {strain_asym:.2e}.")
 
 
-@register("spectra", "Spectra of symmetric and asymmetric layouts", paper="section 7")
+@step("spectra", "Spectra of symmetric and asymmetric layouts", paper="section 7")
 def spectra(ctx) -> StepOutput:
     """Time-integrated steady-state spectra at the first resonance, both layouts."""
     shift = ctx.settings.patch_shift

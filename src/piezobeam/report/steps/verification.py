@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..figures import new_figure, shade_extrapolated
-from ..registry import StepOutput, Table, register
+from ..registry import StepOutput, Table, step
 
 AGREEMENT = 5.0  # %: FE and Ritz differences below this count as the paper's "good agreement"
 
@@ -91,7 +91,7 @@ def _figure(ctx, voltages, curves, limit, dense, fe_label):
     return fig
 
 
-@register("verification", "Ritz vs finite elements vs time integration", paper="Fig. 5, section 6")
+@step("verification", "Ritz vs finite elements vs time integration", paper="Fig. 5, section 6")
 def ritz_fe_time(ctx) -> StepOutput:
     """Amplitude vs voltage at f1 by three methods, and their differences."""
     s = ctx.settings

@@ -11,7 +11,7 @@ import numpy as np
 
 from ..context import PAPER_LINEAR_EXCESS
 from ..figures import new_figure, shade_extrapolated
-from ..registry import StepOutput, Table, register
+from ..registry import StepOutput, Table, step
 
 LINES = {"paper": ("C0", "-"), "consistent": ("C1", "-"), "converted": ("k", ":")}
 
@@ -58,7 +58,7 @@ def _figure(ctx, voltage, results, linear, limit):
     return fig
 
 
-@register("voltage", "Amplitude vs voltage at the first natural frequency", paper="Figs. 2-3")
+@step("voltage", "Amplitude vs voltage at the first natural frequency", paper="Figs. 2-3")
 def amplitude_vs_voltage(ctx) -> StepOutput:
     """Single-mode harmonic balance at Omega = omega_1 for U0 in the voltage range."""
     s = ctx.settings
