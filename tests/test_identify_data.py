@@ -71,6 +71,19 @@ def test_write_then_read_round_trip(tmp_path):
     assert list(curve.table()) == ["curve", "kind", "mode", "voltage_V", "frequency_Hz", "amplitude_m", "point_m"]
 
 
+def test_kind_names_are_looked_up_once():
+    from piezobeam.identify import KINDS
+    from piezobeam.identify.kinds import CURVE_KINDS
+
+    assert KINDS == ("amplitude", "backbone", "sweep") == tuple(CURVE_KINDS)
+    sweep = Curve("sweep", 20.0, [15.0, 16.0], [1e-4, 2e-4], 0.37)
+    assert sweep.curve_kind is CURVE_KINDS["sweep"]
+    assert sweep.abscissa[1] == "frequency (Hz)" and list(sweep.abscissa[0]) == [15.0, 16.0]
+    assert Curve("backbone", [1.0, 2.0], 97.9, [1e-4, 2e-4], 0.37).abscissa[1].startswith("voltage")
+    with pytest.raises(ValueError, match="unknown curve kind 'spectrum'"):
+        Curve("spectrum", 1.0, 15.0, [1e-4], 0.37)
+
+
 BAD_FILES = {
     "missing column": ("voltage_V,amplitude_mm,point_mm\n10,1,370\n", 1, "missing column(s) frequency_UNIT"),
     "missing point": ("voltage_V,frequency_Hz,amplitude_mm\n10,15,1\n", 1, "point_UNIT (or give the point"),

@@ -76,6 +76,22 @@ def test_round_trip_through_resonance_with_a_fold(system, modal, f1):
         assert result.values[name] == pytest.approx(TRUTH[name], rel=1e-6)
 
 
+def test_default_labels_and_residual_panels_per_swept_quantity(system, modal, f1):
+    U = np.linspace(5, 100, 10)
+    curves = [synthesize(system, U, f, 0.37, noise=0.01, seed=i, modal=modal)
+              for i, f in enumerate((0.99 * f1, 1.01 * f1))]
+    curves.append(synthesize(system, 20.0, np.linspace(0.97 * f1, 1.02 * f1, 12), 0.37, noise=0.01,
+                             seed=3, kind="sweep", modal=modal))
+    names = [c.name for c in curves]
+    assert len(set(names)) == 3
+    assert names[0] == f"amplitude-mode1-{0.99 * f1:.5g}Hz" and names[2] == "sweep-mode1-20V"
+    fig = fit(system, curves, NL, start=TRUTH, modal=modal, starts=1).plot()
+    residual_axes = fig.axes[3:]
+    assert [ax.get_xlabel() for ax in residual_axes] == ["voltage amplitude U0 (V)", "frequency (Hz)"]
+    legends = [[t.get_text() for t in ax.get_legend().get_texts()] for ax in residual_axes]
+    assert legends == [names[:2], names[2:]]
+
+
 def test_all_four_nonlinear_parameters_are_not_identifiable_on_symmetric_data(system, modal, f1):
     result = fit(system, _pair(system, modal, f1, 0.01, seed=2), ALL_FOUR, modal=modal)
     assert result.rank == 2

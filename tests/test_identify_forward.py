@@ -183,3 +183,26 @@ def test_coefficient_jacobian_at_zero_damping(system, modal):
 def test_synthesize_rejects_noise_outside_zero_to_one(system, modal, noise):
     with pytest.raises(PiezobeamError, match="0 <= noise < 1"):
         synthesize(system, [10.0, 20.0], 15.58, 0.37, noise=noise, modal=modal)
+
+
+def test_robust_losses_give_the_derivative_of_scipys_rho():
+    from piezobeam.identify import LOSSES, fit
+    from piezobeam.identify.statistics import ROBUST_LOSSES, irls_weights
+
+    # scipy's own rho(z) (value, rho', rho''), the losses least_squares minimises
+    IMPLEMENTED_LOSSES = pytest.importorskip("scipy.optimize._lsq.least_squares").IMPLEMENTED_LOSSES
+    assert LOSSES == tuple(ROBUST_LOSSES) and set(LOSSES) == set(IMPLEMENTED_LOSSES)
+    r = np.array([-3.0, -0.5, 0.0, 0.2, 0.9, 4.0]) * 0.05
+    z = (r / 0.05) ** 2
+    for name, loss in ROBUST_LOSSES.items():
+        rho = IMPLEMENTED_LOSSES[name]
+        if rho is None:  # linear
+            expected = np.ones_like(z)
+        else:
+            out = np.empty((3, z.size))
+            rho(z, out, cost_only=False)
+            expected = out[1]
+        assert np.allclose(loss.weights(r, 0.05), expected, rtol=1e-12), name
+        assert np.array_equal(irls_weights(r, name, 0.05), loss.weights(r, 0.05))
+    with pytest.raises(PiezobeamError, match="unknown loss 'l2'"):
+        fit(default_system(), synthesize(default_system(), [10.0, 20.0], 15.0), ["d31_2"], loss="l2")

@@ -78,33 +78,54 @@ def test_sentence_tags_numbers():
         render_sentence("s", "{missing}", {})
 
 
-def test_cli_exit_code_and_terminal_message(tmp_path, monkeypatch):
+def test_cli_exit_code_and_terminal_message(tmp_path):
     from piezobeam.cli import report as cli_report
-    import piezobeam.report as report
 
-    monkeypatch.setattr(report, "registered_steps", lambda: [OK, BAD])
-    res = CliRunner().invoke(cli_report.command, ["--out", str(tmp_path), "--quick", "--no-progress"])
+    res = CliRunner().invoke(cli_report.make_command([OK, BAD]),
+                             ["--out", str(tmp_path), "--quick", "--no-progress"])
     assert res.exit_code == 1
     assert "injected failure" in res.output
     assert (tmp_path / "figures/line.png").exists()
 
-    monkeypatch.setattr(report, "registered_steps", lambda: [OK])
-    res = CliRunner().invoke(cli_report.command, ["--out", str(tmp_path / "ok"), "--quick"])
+    res = CliRunner().invoke(cli_report.make_command([OK]), ["--out", str(tmp_path / "ok"), "--quick"])
     assert res.exit_code == 0, res.output
 
 
-def test_cli_reads_a_system_file(tmp_path, monkeypatch):
+def test_cli_reads_a_system_file(tmp_path):
     from dataclasses import replace
 
     from piezobeam.cli import report as cli_report
-    import piezobeam.report as report
     from piezobeam.system import dumps, loads
 
     system = default_system()
     shorter = replace(system, beam=replace(system.beam, length=0.39))
     path = tmp_path / "beam.toml"
     path.write_text(dumps(shorter))
-    monkeypatch.setattr(report, "registered_steps", lambda: [OK])
-    res = CliRunner().invoke(cli_report.command, [str(path), "--out", str(tmp_path / "out"), "--no-progress"])
+    res = CliRunner().invoke(cli_report.make_command([OK]),
+                             [str(path), "--out", str(tmp_path / "out"), "--no-progress"])
     assert res.exit_code == 0, res.output
     assert loads((tmp_path / "out/system.toml").read_text()) == shorter
+
+
+def test_builtin_steps_are_read_only_and_explicit():
+    from piezobeam.report import STEPS, builtin_steps, step
+
+    names = [s.name for s in builtin_steps()]
+    assert names == list(STEPS) and names[:2] == ["modes", "coefficients"]
+    with pytest.raises(TypeError):
+        STEPS["line"] = OK  # type: ignore[index]
+    assert isinstance(builtin_steps(), tuple)
+
+    @step("extra", "An extra step", paper="nowhere")
+    def extra(ctx):
+        return StepOutput("Nothing.")
+
+    assert (extra.name, extra.title, extra.paper) == ("extra", "An extra step", "nowhere")
+    assert "extra" not in STEPS and [s.name for s in builtin_steps()] == names
+
+
+def test_duplicate_or_foreign_steps_are_rejected(tmp_path):
+    with pytest.raises(ValueError, match="'line'"):
+        run_report(default_system(), tmp_path, quick=True, steps=[OK, OK])
+    with pytest.raises(TypeError, match="Step"):
+        run_report(default_system(), tmp_path, quick=True, steps=[_line_step])

@@ -121,17 +121,15 @@ def test_study_reproduces_the_paper_qualitatively(summary):
     assert k["convergence"]["piezo_1_err"] < k["convergence"]["bare_1_err"]
 
 
-def test_injected_failure_in_the_registry(tmp_path, monkeypatch):
-    import piezobeam.report as report
+def test_injected_failure_in_a_builtin_step(tmp_path):
     from piezobeam.cli import report as cli_report
 
     def boom(ctx):
         raise ValueError("injected into the registry")
 
-    monkeypatch.setitem(STEPS, "modes", replace(STEPS["modes"], function=boom))
-    steps = [STEPS["modes"], STEPS["coefficients"]]
-    monkeypatch.setattr(report, "registered_steps", lambda: steps)
-    res = CliRunner().invoke(cli_report.command, ["--out", str(tmp_path), "--quick", "--no-progress"])
+    steps = [replace(STEPS["modes"], function=boom), STEPS["coefficients"]]
+    res = CliRunner().invoke(cli_report.make_command(steps),
+                             ["--out", str(tmp_path), "--quick", "--no-progress"])
     assert res.exit_code == 1
     assert "injected into the registry" in res.output
     summary = json.loads((tmp_path / "summary.json").read_text())

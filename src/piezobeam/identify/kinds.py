@@ -49,6 +49,9 @@ class CurveKind:
     def __repr__(self) -> str:
         return f"<curve kind {self.name!r}>"
 
+    def __reduce__(self):
+        return (_named, (self.name,))  # a copy or pickle is the shared instance
+
     # -- the measured curve ---------------------------------------------------------------
 
     def swept(self, voltage, frequency_hz) -> np.ndarray:
@@ -214,6 +217,10 @@ def curve_kind(name: str) -> CurveKind | None:
         return CURVE_KINDS.get(name)
     except TypeError:  # unhashable
         return None
+
+
+def _named(name: str) -> CurveKind:
+    return CURVE_KINDS[name]
 
 
 def _follow(amp, stable, abscissa):

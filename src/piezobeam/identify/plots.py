@@ -84,7 +84,7 @@ def plot_fit(result, fig=None):
         ax.legend(fontsize="small", loc="best")
     fig.suptitle(f"fit of {', '.join(result.parameters)} ({result.convention} convention)",
                  fontsize="medium")
-    fig.tight_layout()
+    fig.tight_layout(rect=(0.0, 0.0, 1.0, 1.0 - 0.3 / fig.get_figheight()))  # room for the suptitle
     return fig
 
 

@@ -24,7 +24,7 @@ from ..system import PiezoBeam, dumps
 from .context import Context, Settings
 from .files import write_csv, write_figure, write_json
 from .html import render_report, render_sentence
-from .registry import Step, StepOutput, registered_steps
+from .registry import Step, StepOutput, builtin_steps, steps_by_name
 
 __all__ = ["run_report", "ReportResult", "StepRecord"]
 
@@ -142,7 +142,8 @@ def run_report(system: PiezoBeam, out_dir, quick: bool = False,
     progress : callable, optional
         Called as ``progress(record)`` after each step.
     steps : sequence of Step, optional
-        The steps to run (default: every registered step, :data:`~piezobeam.report.STEPS`).
+        The steps to run, in this order (default: the study's steps,
+        :func:`~piezobeam.report.builtin_steps`).
     settings : Settings, optional
         Overrides the grids chosen by ``quick``.
 
@@ -150,6 +151,11 @@ def run_report(system: PiezoBeam, out_dir, quick: bool = False,
     -------
     ReportResult
         ``result.exit_code`` is 0 only if every step succeeded.
+
+    Raises
+    ------
+    TypeError, ValueError
+        For ``steps`` holding something other than a Step, or two steps of one name.
 
     Examples
     --------
@@ -159,6 +165,7 @@ def run_report(system: PiezoBeam, out_dir, quick: bool = False,
     'ok'
     """
     start = time.perf_counter()
+    steps = builtin_steps() if steps is None else tuple(steps_by_name(steps).values())
     root = Path(out_dir)
     for sub in ("data", "figures"):
         (root / sub).mkdir(parents=True, exist_ok=True)
@@ -166,7 +173,6 @@ def run_report(system: PiezoBeam, out_dir, quick: bool = False,
     system_file = root / "system.toml"
     system_file.write_text(system_text, encoding="utf-8")
     ctx = Context(system, settings or Settings.choose(quick))
-    steps = registered_steps() if steps is None else list(steps)
     records = []
     for index, step in enumerate(steps, start=1):
         record = _run_step(step, index, ctx, root)

@@ -61,15 +61,14 @@ def _figure(ctx, result, analysis, curves):
     for ax, curve in zip(axes[:3], curves):
         val = result.validate(curve)
         limit = ctx.amplitude_limit(result.system, (curve.mode or 1) - 1)
-        sweep = curve.kind == "sweep"
-        abscissa = curve.frequency_hz if sweep else curve.voltage
+        abscissa, xlabel = curve.abscissa
         ax.plot(abscissa, curve.amplitude * 1e3, "o", ms=3, color="k", label="synthetic data")
         model = np.asarray(val.model_amplitude, float)
         model = model if model.ndim == 2 else model[:, None]
         for b in range(model.shape[1]):
             ax.plot(val.model_abscissa, model[:, b] * 1e3, color="C0", lw=1,
                     label="fitted model" if b == 0 else None)
-        ax.set_xlabel("frequency (Hz)" if sweep else "voltage amplitude U0 (V)")
+        ax.set_xlabel(xlabel)
         ax.set_ylabel("amplitude (mm)")
         ax.set_title(curve.label or curve.kind, fontsize=9)
         ax.set_ylim(0, 1.3 * np.nanmax(curve.amplitude) * 1e3)
