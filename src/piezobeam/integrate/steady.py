@@ -79,11 +79,8 @@ def simulate(model: ReducedModel, point, frequency_hz, voltage, *, periods: int 
 
     Examples
     --------
-    >>> import numpy as np
-    >>> from piezobeam.rom import ReducedModel
-    >>> duffing = ReducedModel(np.eye(1), 0.1 * np.eye(1), np.eye(1), np.ones(1),
-    ...                        np.zeros((1, 1, 1)), 0.1 * np.ones((1, 1, 1, 1)), np.zeros((1, 1)),
-    ...                        np.zeros((1, 1, 1)), lambda x, derivative=0: np.ones((1, np.size(x))))
+    >>> from piezobeam.integrate.examples import single_mode
+    >>> duffing = single_mode(d=0.1, eps1=0.1)  # p'' + 0.1 p' + p + 0.1 p^3 = U(t)
     >>> result = simulate(duffing, 0.0, 1 / (2 * np.pi), [0.05, 0.1])
     >>> bool(result.settled.all())
     True

@@ -69,11 +69,8 @@ def sweep(model: ReducedModel, point, voltage: float, f_start: float, f_stop: fl
 
     Examples
     --------
-    >>> import numpy as np
-    >>> from piezobeam.rom import ReducedModel
-    >>> duffing = ReducedModel(np.eye(1), 0.1 * np.eye(1), np.eye(1), np.ones(1),
-    ...                        np.zeros((1, 1, 1)), 0.1 * np.ones((1, 1, 1, 1)), np.zeros((1, 1)),
-    ...                        np.zeros((1, 1, 1)), lambda x, derivative=0: np.ones((1, np.size(x))))
+    >>> from piezobeam.integrate.examples import single_mode
+    >>> duffing = single_mode(d=0.1, eps1=0.1)  # p'' + 0.1 p' + p + 0.1 p^3 = U(t)
     >>> result = sweep(duffing, 0.0, 0.3, 0.1, 0.3, periods=400)
     >>> result.up.amplitude_m.shape
     (400,)
