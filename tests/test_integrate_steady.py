@@ -82,7 +82,7 @@ def test_sweep_up_and_down_follow_different_branches_and_jump_at_the_folds():
 
 def test_sweep_plot_shows_both_sweeps_and_their_jumps():
     s = sweep(DUFFING, 0.0, FORCE, 0.12, 0.35, periods=4000)
-    ax = s.plot().axes[0]
+    ax = s.plot()
     up, down = (next(line for line in ax.lines if line.get_label() == name) for name in ("sweep up", "sweep down"))
     assert up.get_color() != down.get_color()
     assert up.get_linestyle() == "-" and down.get_linestyle() == "--" and down.get_zorder() > up.get_zorder()

@@ -144,7 +144,7 @@ def _sweep(model, x, voltage, sweep_range, periods, rate, tol, context, as_json,
         if not curve.success:
             raise SolverError(f"{curve.message} ({voltage:g} V, {fmin:g} to {fmax:g} Hz)")
     if plot_path is not None:
-        result.plot().savefig(plot_path, dpi=150)
+        result.plot().figure.savefig(plot_path, dpi=150)
     curves = {f"sweep_{name}": _curve_record(name, c) for name, c in (("up", result.up), ("down", result.down))}
     if as_json:
         emit_json({**curves, "rate_hz_per_s": result.rate_hz_per_s, "periods": result.periods,

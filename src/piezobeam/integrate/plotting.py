@@ -102,7 +102,7 @@ def _amplitude_curve(ax, result, i) -> None:
     ax.legend(fontsize="small")
 
 
-def plot_sweep(result, fig=None):
+def plot_sweep(result, ax=None):
     """Fundamental amplitude (mm) against instantaneous frequency (Hz), sweep up and down together.
 
     The sweep up is solid, the sweep down dashed on top of it; each curve's jump
@@ -112,14 +112,14 @@ def plot_sweep(result, fig=None):
     Parameters
     ----------
     result : FrequencySweep
-    fig : matplotlib.figure.Figure, optional
+    ax : matplotlib.axes.Axes, optional
 
     Returns
     -------
-    matplotlib.figure.Figure
+    matplotlib.axes.Axes
     """
-    fig = _figure(fig, (6.4, 4.2))
-    ax = fig.subplots()
+    if ax is None:
+        ax = _figure(None, (6.4, 4.2)).subplots()
     # the down sweep dashed and on top, so the up sweep stays visible where they coincide
     for curve, name, style in ((result.up, "sweep up", _UP), (result.down, "sweep down", _DOWN)):
         if curve.frequency_hz.size == 0:
@@ -136,7 +136,7 @@ def plot_sweep(result, fig=None):
     ax.set_ylim(bottom=0)
     ax.set_title(f"slow sweep, {result.voltage:.4g} V, {result.rate_hz_per_s:.3g} Hz/s", fontsize="medium")
     ax.legend()
-    return fig
+    return ax
 
 
 _UP = {"color": "C0", "ls": "-", "lw": 1.6, "marker": ">", "zorder": 2}

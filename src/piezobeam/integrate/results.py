@@ -204,9 +204,9 @@ class FrequencySweep:
     def success(self) -> bool:
         return self.up.success and self.down.success
 
-    def plot(self, fig=None):
+    def plot(self, ax=None):
         """Amplitude against instantaneous frequency, sweep up (solid) and down (dashed) on one
-        axis, with an arrow at each sweep's jump.  Returns a matplotlib Figure."""
+        axis, with an arrow at each sweep's jump.  Returns the matplotlib Axes."""
         from .plotting import plot_sweep
 
-        return plot_sweep(self, fig)
+        return plot_sweep(self, ax)
