@@ -15,7 +15,7 @@ from ..errors import PiezobeamError
 from ..system import PiezoBeam, default_system, load
 from ..system.units import to_si
 
-__all__ = ["system_argument", "json_option", "plot_option", "resolve_system", "emit_json",
+__all__ = ["system_argument", "json_option", "plot_option", "voltages_option", "resolve_system", "emit_json",
            "quantity", "progress"]
 
 
@@ -26,6 +26,12 @@ def system_argument(f):
 
 def json_option(f):
     return click.option("--json", "as_json", is_flag=True, help="Print machine-readable JSON (docs/json.md).")(f)
+
+
+def voltages_option(f):
+    """--voltage V, repeatable: the voltage amplitudes U0 to solve for."""
+    return click.option("--voltage", "voltages", type=quantity("voltage", minimum=0), multiple=True,
+                        required=True, help="Voltage amplitude U0, V (repeat for several).")(f)
 
 
 def plot_option(f):

@@ -6,7 +6,8 @@ import click
 
 from ..errors import PiezobeamError
 from ..fem import FEModel, amplitude_curve, fe_modes
-from .common import emit_json, json_option, plot_option, progress, quantity, resolve_system, system_argument
+from .common import (emit_json, json_option, plot_option, progress, quantity, resolve_system,
+                     system_argument, voltages_option)
 
 __all__ = ["command"]
 
@@ -49,8 +50,7 @@ def modes(file, elements, count, as_json, plot_path):
 @system_argument
 @click.option("--frequency", type=quantity("frequency", minimum=0, strictly=True), default=None,
               help="Excitation frequency, Hz; default: the FE model's first natural frequency.")
-@click.option("--voltage", "voltages", type=quantity("voltage", minimum=0), multiple=True, required=True,
-              help="Voltage amplitude U0, V (repeat for several).")
+@voltages_option
 @click.option("--point", type=quantity("length"), default=None,
               help="Output point x, m or with a unit ('370 mm'); default: the system's.")
 @_elements_option

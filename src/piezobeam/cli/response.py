@@ -9,7 +9,8 @@ import numpy as np
 
 from ..hb import amplitude_vs_voltage, harmonic_balance
 from ..hb.mode import MAX_MODE, mode_oscillator
-from .common import emit_json, json_option, plot_option, progress, quantity, resolve_system, system_argument
+from .common import (emit_json, json_option, plot_option, progress, quantity, resolve_system,
+                     system_argument, voltages_option)
 
 __all__ = ["command", "mode_options", "setup_mode"]
 
@@ -71,8 +72,7 @@ def _print_points(points, strain_limit):
 @system_argument
 @click.option("--frequency", type=quantity("frequency", minimum=0, strictly=True), default=None,
               help="Excitation frequency, Hz; default: the linear natural frequency of the mode.")
-@click.option("--voltage", "voltages", type=quantity("voltage", minimum=0), multiple=True, required=True,
-              help="Voltage amplitude U0, V (repeat for several).")
+@voltages_option
 @mode_options
 @json_option
 @plot_option
