@@ -90,7 +90,7 @@ def test_sweep_jumps_carry_the_fields_of_the_frf_jumps():
 def test_sweep_text_names_the_jump_directions():
     result = run("--voltage", "50", "--sweep", "15.4", "15.7", "--periods", "20000")
     assert result.exit_code == 0, result.output
-    assert "largest jump up at" in result.output and "largest jump down at" in result.output
+    assert "steepest change (up) at" in result.output and "steepest change (down) at" in result.output
 
 
 def test_bad_input_is_reported():

@@ -174,7 +174,7 @@ def _print_curve(name, curve) -> None:
     jump = _jump_record(name, curve)
     i = int(np.argmax(curve.amplitude_m))
     found = ("no jump found" if jump is None else
-             f"largest jump {jump['direction']} at {jump['frequency_hz']:.6g} Hz from {jump['from_m']:.4e} m "
+             f"steepest change ({jump['direction']}) at {jump['frequency_hz']:.6g} Hz from {jump['from_m']:.4e} m "
              f"to {jump['to_m']:.4e} m")
     click.echo(f"sweep {name}: largest amplitude {curve.amplitude_m[i]:.4e} m at {curve.frequency_hz[i]:.6g} Hz; "
                + found)

@@ -151,4 +151,4 @@ def _jump_arrow(ax, curve, name, color, zorder) -> None:
     ax.annotate("", xy=(f, after * _MM), xytext=(f, before * _MM), zorder=zorder,
                 arrowprops=dict(arrowstyle="->", color=color, lw=1.2, shrinkA=0, shrinkB=0))
     ax.plot([], [], color=color, marker=r"$\uparrow$" if after > before else r"$\downarrow$", ls="none",
-            ms=9, label=f"{name}: jump at {f:.5g} Hz")
+            ms=9, label=f"{name}: steepest change at {f:.5g} Hz")
