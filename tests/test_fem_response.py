@@ -177,3 +177,14 @@ def test_plot_marks_the_reported_amplitude_without_an_axis_offset(paper_response
 def test_unknown_start_is_a_piezobeam_error(paper_model):
     with pytest.raises(PiezobeamError, match="unknown start 'still'"):
         fe_response(paper_model, 15.0, 1.0, X_OUT, start="still")
+
+
+@pytest.mark.parametrize("voltage", [10.0, 50.0])
+def test_start_from_rest_settles_on_the_balance_started_steady_state(paper_model, voltage):
+    """A sudden load on the paper's coarse mesh: the first steps stay small (no spurious root)."""
+    options = dict(richardson=False, steps_per_period=200)
+    hb = fe_response(paper_model, 15.4, voltage, X_OUT, **options)
+    rest = fe_response(paper_model, 15.4, voltage, X_OUT, start="rest", periods=3000, **options)
+    assert rest.success and rest.settled and hb.settled, rest.message
+    assert rest.amplitude_m == pytest.approx(hb.amplitude_m, rel=2e-4)
+    assert rest.peak_strain == pytest.approx(hb.peak_strain, rel=2e-4)

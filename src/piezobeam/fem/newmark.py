@@ -69,6 +69,8 @@ class Newmark:
         self._mass_band = mass_band
         self._lu: BandedLU | None = None
         self.scale = 0.0
+        self._last_step: np.ndarray | None = None  # q_{n+1} - q_n of the last step
+        self._beyond = False  # an iterate of this step passed the limit
         self.iterations = 0
         self.factorisations = 0
 
@@ -90,9 +92,16 @@ class Newmark:
     def step(self, q0: np.ndarray, v0: np.ndarray, a0: np.ndarray, t0: float):
         """One step from t0 to t0 + dt; returns (q, v, a).
 
-        Newton starts from q0 + dt v0 + dt^2/2 a0; should it fail, from q0 + dt v0 and
-        from q0 (an acceleration far off the motion, e.g. at an impulsive start, spoils
-        the first guess in the stiff DOFs).
+        Newton starts from the Taylor predictor q0 + dt v0 + dt^2/2 a0, else from
+        q0 + dt v0, else from q0, taking only guesses in which no DOF moves from q0 by
+        more than twice its move in the last step (plus 1 % of the largest move; on the
+        first step the acceleration term must stay within dt v0): the predictor cannot
+        jump far beyond the last converged state.  A velocity or acceleration far off the
+        motion (a sudden load on the stiff DOFs of a coarse mesh, and the step-to-step
+        oscillation of those DOFs that follows, in which dt v and dt^2 a exceed the
+        displacements by the factor omega dt of those modes) would otherwise throw the
+        first guess into the softening range of the section law, where Newton can
+        converge on a spurious root of the step equation.
 
         Raises
         ------
@@ -105,38 +114,97 @@ class Newmark:
         b = -(self._M @ (self._c0 * base + c2 * a0)) + self._D @ (
             v0 + dt * (1.0 - self.gamma) * a0 - self.gamma * dt * (self._c0 * base + c2 * a0))
         self.scale = max(self.scale, float(np.max(np.abs(q0))))
-        for guess in (base + 0.5 * dt * dt * a0, base, q0):
+        move, jump = dt * v0, 0.5 * dt * dt * a0
+        if self._last_step is None:  # first step: the acceleration term within dt v0
+            guesses = ([base + jump] if np.all(np.abs(jump) <= np.abs(move)) else []) + [base, q0]
+            reach = None
+        else:  # no DOF may move much further than it moved in the last step
+            last = np.abs(self._last_step)
+            reach = 2.0 * last + 0.01 * float(np.max(last))
+            guesses = [guess for guess, d in ((base + jump, move + jump), (base, move))
+                       if np.all(np.abs(d) <= reach)] + [q0]
+        self._beyond = False
+        for i, guess in enumerate(guesses):
             q = self._newton(guess, b, t)
-            if q is not None:
+            # a root far beyond that reach from an extrapolated guess is suspect: retry closer
+            if q is not None and (i + 1 == len(guesses) or reach is None
+                                  or np.all(np.abs(q - q0) <= 2.0 * reach)):
                 v, a = self._kinematics(q, q0, v0, a0)
+                self._last_step = q - q0
                 return q, v, a
+        if self._beyond:
+            raise SolverError(f"the time integration diverged at t = {t:.6g} s "
+                              f"(a DOF exceeds {self.limit:g})")
         raise SolverError(f"Newton's method did not converge at t = {t:.6g} s "
                           f"({self.max_iterations} iterations); the response may be diverging")
 
+    def _correction(self, q: np.ndarray, b: np.ndarray, t: float):
+        """Newton correction at q with the current factors, or None if not finite."""
+        dq = self._lu.solve(-(self._A @ q + b + self.force(q, t)))
+        return dq if np.all(np.isfinite(dq)) else None
+
     def _newton(self, q: np.ndarray, b: np.ndarray, t: float):
-        """Solve A q + b + f(q, t) = 0 from q; None if it does not converge."""
+        """Solve A q + b + f(q, t) = 0 from q; None if it does not converge.
+
+        A damped Newton iteration with the natural monotonicity test: a step q + lam dq is
+        accepted when the next correction is smaller than the current one; otherwise the
+        factors are refreshed at q (if they were built elsewhere) or lam is halved.  So an
+        iterate cannot run away into the softening range of the law, where the tangent
+        loses its definiteness and the residual grows.
+        """
+        try:
+            return self._damped_newton(q, b, t)
+        except SolverError:  # singular factors at some iterate
+            self._lu = None
+            return None
+
+    def _damped_newton(self, q, b, t):
         if self._lu is None:
             self._refactor(q, t)
-        previous = np.nan
+        fresh = False  # factors built at the current iterate
+        dq = self._correction(q, b, t)
+        if dq is None:
+            self._lu = None
+            return None
+        size, previous, lam = float(np.max(np.abs(dq))), np.nan, 1.0
         for k in range(self.max_iterations):
-            dq = self._lu.solve(-(self._A @ q + b + self.force(q, t)))
-            q = q + dq
             self.iterations += 1
-            size = float(np.max(np.abs(dq)))
-            if not np.isfinite(size):
-                self._lu = None
-                return None
-            self.scale = max(self.scale, float(np.max(np.abs(q))))
-            if self.scale > self.limit:
-                raise SolverError(f"the time integration diverged at t = {t:.6g} s "
-                                  f"(a DOF exceeds {self.limit:g})")
+            scale = max(self.scale, float(np.max(np.abs(q + dq))))
             # remaining error of a linearly contracting iteration: rho / (1 - rho) * size
             remaining = size if not size < previous else size * size / (previous - size)
-            if remaining <= self.tol * self.scale or (k >= 3 and size < 1e-7 * self.scale):
-                return q  # converged, or stalled at the round-off floor of a fine mesh
-            if size > 0.25 * previous or k >= 4:
+            if lam == 1.0 and (remaining <= self.tol * scale or (k >= 3 and size < 1e-7 * scale)):
+                q = q + dq  # converged, or stalled at the round-off floor of a fine mesh
+                if float(np.max(np.abs(q))) > self.limit:
+                    self._beyond = True
+                    return None
+                self.scale = max(self.scale, float(np.max(np.abs(q))))
+                return q
+            trial = q + lam * dq
+            following = None
+            if float(np.max(np.abs(trial))) > self.limit:
+                self._beyond = True
+            else:
+                following = self._correction(trial, b, t)
+            if following is not None and float(np.max(np.abs(following))) < (1.0 - 0.25 * lam) * size:
+                q, dq, previous = trial, following, lam * size
+                size, fresh = float(np.max(np.abs(dq))), False
+                lam = min(1.0, 2.0 * lam)
+                if size > 0.25 * previous or k >= 4:  # slow contraction: fresh tangent
+                    self._refactor(q, t)
+                    dq, fresh = self._correction(q, b, t), True
+                    if dq is None:
+                        break
+                    size = float(np.max(np.abs(dq)))
+            elif not fresh:  # the old factors mislead: refresh them here and retry
                 self._refactor(q, t)
-            previous = size
+                dq, fresh, lam, previous = self._correction(q, b, t), True, 1.0, np.nan
+                if dq is None:
+                    break
+                size = float(np.max(np.abs(dq)))
+            else:
+                lam *= 0.5
+                if lam < 1.0 / 1024:
+                    break
         self._lu = None
         return None
 
