@@ -180,11 +180,22 @@ def test_unknown_start_is_a_piezobeam_error(paper_model):
 
 
 @pytest.mark.parametrize("voltage", [10.0, 50.0])
-def test_start_from_rest_settles_on_the_balance_started_steady_state(paper_model, voltage):
-    """A sudden load on the paper's coarse mesh: the first steps stay small (no spurious root)."""
-    options = dict(richardson=False, steps_per_period=200)
-    hb = fe_response(paper_model, 15.4, voltage, X_OUT, **options)
-    rest = fe_response(paper_model, 15.4, voltage, X_OUT, start="rest", periods=3000, **options)
+def test_start_from_rest_settles_on_the_balance_started_steady_state(voltage):
+    """A sudden load on the paper's coarse mesh: the first steps stay small (no spurious root).
+
+    Ten times the paper's mass-proportional damping, so that the transient from rest decays
+    in some 150 periods instead of 1600; the sudden start is the same.
+    """
+    from dataclasses import replace
+
+    from piezobeam.system import Damping
+
+    system = default_system()
+    damped = replace(system, damping=Damping(10 * system.damping.alpha, system.damping.beta))
+    model = FEModel.from_system(damped)
+    options = dict(richardson=False, steps_per_period=200, tol=1e-6)
+    hb = fe_response(model, 15.4, voltage, X_OUT, **options)
+    rest = fe_response(model, 15.4, voltage, X_OUT, start="rest", periods=3000, **options)
     assert rest.success and rest.settled and hb.settled, rest.message
     assert rest.amplitude_m == pytest.approx(hb.amplitude_m, rel=2e-4)
     assert rest.peak_strain == pytest.approx(hb.peak_strain, rel=2e-4)
