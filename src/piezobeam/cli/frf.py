@@ -40,8 +40,9 @@ def command(file, voltage, band, points, point, mode, convention, strain_limit, 
     fmin, fmax = (0.9 * f0, 1.1 * f0) if band is None else band
     if not fmin < fmax:
         raise PiezobeamError(f"--band: FMIN must be below FMAX, got {fmin:g} Hz and {fmax:g} Hz")
+    grid_hz = np.linspace(fmin, fmax, points)
     result = frequency_response(
-        setup.oscillator, voltage, (2 * math.pi * fmin, 2 * math.pi * fmax), points=points,
+        setup.oscillator, voltage, 2 * math.pi * grid_hz,
         shape_at_point=setup.shape_at_point, strain_per_unit_p=setup.strain_per_unit_p,
         strain_limit=strain_limit, amplitude_label=f"amplitude at x = {setup.point:g} m (m)")
     if plot_path is not None:
@@ -52,7 +53,7 @@ def command(file, voltage, band, points, point, mode, convention, strain_limit, 
     count = result.states.count
     if as_json:
         emit_json({
-            "frequency_hz": result.frequency_hz, "amplitude_m": _rows(result.amplitude, count),
+            "frequency_hz": grid_hz, "amplitude_m": _rows(result.amplitude, count),
             "stable": _rows(result.states.stable, count), "peak_strain": _rows(result.peak_strain, count),
             "jumps": jumps, "voltage_v": voltage, "mode": setup.mode + 1, "convention": system.convention,
             "point_m": setup.point, "natural_frequency_hz": f0, "strain_limit": strain_limit,
