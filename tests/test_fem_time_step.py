@@ -39,9 +39,9 @@ def converged(model, f1):
 
 def test_warped_frequency_closed_form():
     # tan(pi / 8) = sqrt(2) - 1; leading order (pi / N)^2 / 3
-    assert warped_frequency(1.0, 8) == pytest.approx(8 / np.pi * (np.sqrt(2) - 1), rel=1e-14)
+    assert warped_frequency(omega=1.0, steps_per_period=8) == pytest.approx(8 / np.pi * (np.sqrt(2) - 1), rel=1e-14)
     n = 1000
-    assert warped_frequency(1.0, n) - 1 == pytest.approx((np.pi / n) ** 2 / 3, rel=1e-5)
+    assert warped_frequency(omega=1.0, steps_per_period=n) - 1 == pytest.approx((np.pi / n) ** 2 / 3, rel=1e-5)
 
 
 @pytest.mark.slow

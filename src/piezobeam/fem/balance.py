@@ -8,7 +8,11 @@ beam matrices: DOFs i and j couple only for |i - j| <= 3, so its half-bandwidth 
     J_e[s, a, b] = sum_k P[k, a] E[k, b] k_e(t_k)[s] + M_e[s] Lm[a, b] + D_e[s] Ld[a, b],
 
 k_e(t) the element tangent at the time samples, Lm and Ld the harmonic patterns of the
-inertia (-w_h^2) and damping (+-w_h) terms.  Cost and memory grow linearly with the mesh.
+inertia (-w_h^2) and damping (+-w_h) terms.  The non-linear material damping
+f_d(q, v) (:mod:`.damping`) is sampled with v(t_k) = V @ X (V the derivative of E at the
+balance's frequencies) and adds P^T f_d to R and sum_k P[k, a] V[k, b] c_e(t_k)[s] to J_e
+(c_e = d f_d / d v per element; its d/dq part joins k_e).  Cost and memory grow linearly
+with the mesh.
 """
 
 from __future__ import annotations
@@ -43,6 +47,10 @@ class Balance:
         for order in h:
             cols += [np.cos(order * theta), np.sin(order * theta)]
         self.E = np.stack(cols, axis=1)  # (N, m): q(t_k) = E @ X
+        rates = [np.zeros(samples)]
+        for order, w in zip(h, self.frequencies):
+            rates += [-w * np.sin(order * theta), w * np.cos(order * theta)]
+        self.V = np.stack(rates, axis=1)  # (N, m): v(t_k) = V @ X
         weights = np.full(m, 2.0 / samples)
         weights[0] = 1.0 / samples
         self.P = self.E * weights  # Fourier coefficients of f: P^T f(t)
@@ -53,6 +61,7 @@ class Balance:
             self.Lm[c, c] = self.Lm[s, s] = -w * w
             self.Ld[c, s], self.Ld[s, c] = w, -w
         self.PE = np.einsum("ka,kb->kab", self.P, self.E).reshape(samples, m * m)
+        self.PV = np.einsum("ka,kb->kab", self.P, self.V).reshape(samples, m * m)
         self._band_setup(omega)
 
     def _band_setup(self, omega: float):
@@ -78,6 +87,9 @@ class Balance:
         """R, shape (m, n): balance of inertia, damping and f_int for every harmonic."""
         q = self.E @ X if q is None else q
         f = self.model.internal_force(q, voltage * self.cos_theta)
+        loss = self.model.material_damping
+        if loss is not None:
+            f = f + loss.force(q, self.V @ X)
         MX = (self.model.mass @ X.T).T
         DX = (self.model.damping @ X.T).T
         return self.Lm @ MX + self.Ld @ DX + self.P.T @ f
@@ -87,7 +99,12 @@ class Balance:
         q = self.E @ X if q is None else q
         ke = self.model.element_tangents(q, voltage * self.cos_theta)  # (N, ne, 16)
         N = ke.shape[0]
-        blocks = (self.PE.T @ ke.reshape(N, -1)).reshape(self.m, self.m, -1)  # (a, b, e*16)
+        blocks = self.PE.T @ ke.reshape(N, -1)
+        loss = self.model.material_damping
+        if loss is not None:
+            dq, dv = loss.element_jacobians(q, self.V @ X)
+            blocks += self.PE.T @ dq.reshape(N, -1) + self.PV.T @ dv.reshape(N, -1)
+        blocks = blocks.reshape(self.m, self.m, -1)  # (a, b, e*16)
         nl = blocks[:, :, self._entries].transpose(2, 0, 1).ravel()
         data = np.bincount(self._flat, weights=nl + self._linear, minlength=self._shape[0] * self._shape[1])
         return data.reshape(self._shape)

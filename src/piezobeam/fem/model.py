@@ -26,6 +26,7 @@ import scipy.sparse as sp
 from ..errors import PiezobeamError
 from ..system import PiezoBeam
 from .assembly import Assembler
+from .damping import MaterialDamping, material_damping
 from .hermite import curvature_matrix, gauss_rule, points_for_degree, shape_functions
 from .mesh import Mesh, build_mesh
 
@@ -163,6 +164,12 @@ class FEModel:
         """D in band storage, shape (10, n)."""
         d = self.system.damping
         return self.assembler.band(d.alpha * self._element_mass + d.beta * self._element_stiffness)
+
+    @cached_property
+    def material_damping(self) -> MaterialDamping | None:
+        """The non-linear material damping f_d(q, v) of the sections (:mod:`.damping`), or None
+        when no section has ``strain_damping_2`` or ``rate_damping_3``."""
+        return material_damping(self)
 
     @cached_property
     def load(self) -> np.ndarray:

@@ -1,14 +1,19 @@
-"""Implicit Newmark integration of M q'' + D q' + f(q, t) = 0 with Newton iterations.
+"""Implicit Newmark integration of M q'' + D q' + f(q, q', t) = 0 with Newton iterations.
 
 The average-acceleration rule (gamma = 1/2, beta = 1/4) is unconditionally stable,
 second order and free of numerical damping, which matters for the lightly damped
 resonances of a piezo-beam.  Each step solves
 
-    r(q) = M a(q) + D v(q) + f(q, t_{n+1}) = 0,
+    r(q) = M a(q) + D v(q) + f(q, v(q), t_{n+1}) = 0,
     a(q) = (q - q_n - dt v_n) / (beta dt^2) - (1 / (2 beta) - 1) a_n,
     v(q) = v_n + dt ((1 - gamma) a_n + gamma a(q)),
 
-by Newton's method on J = M / (beta dt^2) + gamma D / (beta dt) + K_T(q, t).  The LU
+by Newton's method on its exact tangent (dv/dq = gamma / (beta dt), da/dq = 1 / (beta dt^2))
+
+    J = M / (beta dt^2) + gamma (D + C_T(q, v)) / (beta dt) + K_T(q, v, t),
+
+K_T = df/dq and C_T = df/dv (zero unless the force depends on the velocity, as the
+non-linear material damping does).  The LU
 factors of J are kept from step to step and refreshed at the current iterate whenever
 the iteration contracts slowly, so the tangent is re-assembled only where the
 non-linearity demands it.  The iteration stops when the remaining error, estimated from
@@ -23,6 +28,7 @@ from collections.abc import Callable
 import numpy as np
 import scipy.sparse as sp
 
+from .._frequency import keyword_arguments
 from ..errors import SolverError
 from .assembly import BandedLU
 
@@ -31,7 +37,8 @@ __all__ = ["Newmark", "warped_frequency"]
 DENSE_LIMIT = 300  # at most this many DOFs: matrix products with dense arrays
 
 
-def warped_frequency(omega, steps_per_period):
+@keyword_arguments(positional=0)
+def warped_frequency(*, omega, steps_per_period):
     """The frequency at which the continuous system responds as Newmark does at ``omega``.
 
     Average acceleration is the trapezoidal rule on the first-order form, which maps
@@ -46,9 +53,9 @@ def warped_frequency(omega, steps_per_period):
 
     Parameters
     ----------
-    omega : float or ndarray
+    omega : float or ndarray, keyword
         Omega, rad/s.
-    steps_per_period : int or ndarray
+    steps_per_period : int or ndarray, keyword
         N >= 3.
 
     Returns
@@ -68,10 +75,10 @@ class Newmark:
     mass, damping : scipy.sparse matrix, shape (n, n)
     mass_band, damping_band : ndarray, shape (10, n)
         The same matrices in LAPACK band storage (:meth:`Assembler.band`).
-    force : callable ``force(q, t) -> ndarray (n,)``
-        Internal minus external force f(q, t).
-    tangent_band : callable ``tangent_band(q, t) -> ndarray (10, n)``
-        df/dq in band storage.
+    force : callable ``force(q, v, t) -> ndarray (n,)``
+        Internal minus external force f(q, v, t) (v = dq/dt).
+    tangent_band : callable ``tangent_band(q, v, t) -> (ndarray (10, n), ndarray (10, n) or None)``
+        df/dq and df/dv in band storage (None: f does not depend on v).
     dt : float
         Time step, s.
     tol : float
@@ -100,16 +107,30 @@ class Newmark:
         self.scale = 0.0
         self._last_step: np.ndarray | None = None  # q_{n+1} - q_n of the last step
         self._beyond = False  # an iterate of this step passed the limit
+        empty = np.zeros(0)
+        self._start: tuple[np.ndarray, np.ndarray, np.ndarray] = (empty, empty, empty)  # (q_n, v_n, a_n)
         self.iterations = 0
         self.factorisations = 0
 
     def initial_acceleration(self, q: np.ndarray, v: np.ndarray, t: float) -> np.ndarray:
-        """a0 from M a0 = -D v0 - f(q0, t0)."""
-        rhs = -(self._D @ v) - self.force(q, t)
+        """a0 from M a0 = -D v0 - f(q0, v0, t0)."""
+        rhs = -(self._D @ v) - self.force(q, v, t)
         return BandedLU(self._mass_band).solve(rhs)
 
+    def effective_tangent(self, q: np.ndarray, t: float) -> np.ndarray:
+        """dr/dq of the current step's equation at q, in band storage (module docstring)."""
+        v, _ = self._kinematics(q, *self._start)
+        stiffness, rate = self.tangent_band(q, v, t)
+        band = self._inertia_band + stiffness
+        return band if rate is None else band + self._c1 * rate
+
+    def residual(self, q: np.ndarray, t: float) -> np.ndarray:
+        """r(q) of the current step's equation (module docstring), shape (n,)."""
+        v, a = self._kinematics(q, *self._start)
+        return self._M @ a + self._D @ v + self.force(q, v, t)
+
     def _refactor(self, q: np.ndarray, t: float) -> None:
-        self._lu = BandedLU(self._inertia_band + self.tangent_band(q, t))
+        self._lu = BandedLU(self.effective_tangent(q, t))
         self.factorisations += 1
 
     def _kinematics(self, q, q0, v0, a0):
@@ -138,6 +159,7 @@ class Newmark:
             Newton does not converge from any start, or the state stops being finite.
         """
         dt, t = self.dt, t0 + self.dt
+        self._start = (q0, v0, a0)
         c2 = 0.5 / self.beta - 1.0
         base = q0 + dt * v0
         b = -(self._M @ (self._c0 * base + c2 * a0)) + self._D @ (
@@ -170,7 +192,8 @@ class Newmark:
     def _correction(self, q: np.ndarray, b: np.ndarray, t: float):
         """Newton correction at q with the current factors, or None if not finite."""
         assert self._lu is not None  # factored by the step that calls this
-        dq = self._lu.solve(-(self._A @ q + b + self.force(q, t)))
+        v, _ = self._kinematics(q, *self._start)
+        dq = self._lu.solve(-(self._A @ q + b + self.force(q, v, t)))
         return dq if np.all(np.isfinite(dq)) else None
 
     def _newton(self, q: np.ndarray, b: np.ndarray, t: float):

@@ -84,7 +84,8 @@ class FEResponse(ResultMixin):
     time, deflection : ndarray, shape (steps + 1,)
         The last period of the last run: t (s) and w(point, t) (m).
     input_energy, dissipated_energy : float
-        Electrical work and Rayleigh dissipation over that period, J (equal in a steady state).
+        Electrical work and dissipation (Rayleigh and the non-linear material damping) over
+        that period, J (equal in a steady state).
     steps_per_period : int
         Steps of the last run.
     time_step_error_m : float
@@ -92,6 +93,8 @@ class FEResponse(ResultMixin):
         form for the linearised model and the change by the extrapolation (module docstring).
     start : FEHarmonicBalance or None
         The balance the last run started from.
+    loss_energy : float
+        The non-linear material damping's part of ``dissipated_energy``, J (0 without it).
     """
 
     frequency_hz: float
@@ -114,6 +117,7 @@ class FEResponse(ResultMixin):
     steps_per_period: int = 0
     time_step_error_m: float = np.nan
     start: FEHarmonicBalance | None = field(default=None, repr=False)
+    loss_energy: float = np.nan
 
     _counters = ("periods",)
 
@@ -251,8 +255,8 @@ class _LinearScheme:
             return abs(row @ harmonic_response(model, omega=float(w)))
 
         self.exact = amplitude(omega)
-        self.coarse = amplitude(warped_frequency(omega, steps))
-        self.fine = amplitude(warped_frequency(omega, 2 * steps))
+        self.coarse = amplitude(warped_frequency(omega=omega, steps_per_period=steps))
+        self.fine = amplitude(warped_frequency(omega=omega, steps_per_period=2 * steps))
 
     def error(self, richardson: bool) -> float:
         """Relative error of the reported amplitude (extrapolated or not); 0 at a node."""
@@ -329,7 +333,7 @@ def steps_for_error(model: FEModel, *, omega: float, point: float, target: float
 
 def _too_coarse(model, frequency, point, steps, richardson, error, target) -> str:
     omega = 2 * np.pi * frequency
-    shifted = float(warped_frequency(omega, steps)) / (2 * np.pi)
+    shifted = float(warped_frequency(omega=omega, steps_per_period=steps)) / (2 * np.pi)
     need = steps_for_error(model, omega=omega, point=point, target=target, richardson=richardson, start=steps + 1)
     advice = (f"about {need} steps per period or more keep it below {100 * target:g} %" if need else
               f"no step count up to {MAX_STEPS} keeps it below {100 * target:g} %")
@@ -429,4 +433,5 @@ def _response(frequency, voltage, point, coarse: RunResult, fine: RunResult, hb,
     return FEResponse(frequency, voltage, point, float(amps[1]), peak,
                       {str(h): float(amps[h]) for h in (1, 2, 3)}, float(np.angle(last.coefficients[1])),
                       last.peak_strain, settled, periods, True, message, last.history, last.time,
-                      last.deflection, last.input_energy, last.dissipated_energy, last.steps, error, hb)
+                      last.deflection, last.input_energy, last.dissipated_energy, last.steps, error, hb,
+                      last.loss_energy)

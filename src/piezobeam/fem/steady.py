@@ -33,7 +33,7 @@ def _from_rest(model, omega, voltage, dt, harmonics, guess):
 
 def _from_linear(model, omega, voltage, dt, harmonics, guess, hb=None):
     """The linear steady state at the frequency Newmark's trapezoidal rule resolves."""
-    warped = warped_frequency(omega, 2 * np.pi / (omega * dt))
+    warped = warped_frequency(omega=omega, steps_per_period=2 * np.pi / (omega * dt))
     Q = voltage * harmonic_response(model, omega=warped)
     return hb, Q.real, (1j * warped * Q).real, (-warped * warped * Q).real
 
@@ -90,8 +90,9 @@ class RunResult:
     coefficients: np.ndarray  # complex Fourier coefficients c_h of w(point), h = 0 ..
     peak_strain: float
     input_energy: float
-    dissipated_energy: float
+    dissipated_energy: float  # Rayleigh and the non-linear material damping, J
     steps: int
+    loss_energy: float = 0.0  # the non-linear material damping's part, J
 
     @property
     def periods(self) -> int:
@@ -119,11 +120,19 @@ class Run:
             return self.voltage * math.cos(self.omega * t)
         return self.voltage * np.cos(self.omega * t)
 
-    def _force(self, q, t):
-        return self.model.internal_force(q, self._U(t))
+    def _force(self, q, v, t):
+        f = self.model.internal_force(q, self._U(t))
+        loss = self.model.material_damping
+        return f if loss is None else f + loss.force(q, v)
 
-    def _tangent(self, q, t):
-        return self.model.tangent_band(q, self._U(t))
+    def _tangent(self, q, v, t):
+        stiffness = self.model.tangent_band(q, self._U(t))
+        loss = self.model.material_damping
+        if loss is None:
+            return stiffness, None
+        dq, dv = loss.element_jacobians(q, v)
+        band = self.model.assembler.band
+        return stiffness + band(dq), band(dv)
 
     def __call__(self, q, v, a, periods, tol, settle_periods, min_periods) -> RunResult:
         """Integrate from (q, v, a) at t = 0 (a None: from the equation of motion)."""
@@ -165,7 +174,7 @@ class Run:
             message += self.model.softening_note(*self._last_state())
         empty = np.array([])
         return RunResult(False, message, False, np.array(self.history), empty, empty,
-                         np.full(4, np.nan), np.nan, np.nan, np.nan, self.steps)
+                         np.full(4, np.nan), np.nan, np.nan, np.nan, self.steps, np.nan)
 
     def _last_state(self):
         q, t = self.last
@@ -173,23 +182,32 @@ class Run:
 
     def _summary(self) -> RunResult:
         w = self.Q @ self.row
-        e_in, e_out = self._energies()
+        e_in, e_out, e_loss = self._energies()
         n = len(self.history)
         message = f"settled after {n} periods" if self.settled else f"not settled after {n} periods"
         return RunResult(True, message, self.settled, np.array(self.history),
                          np.arange(self.steps + 1) * self.dt, w, fourier(w[:-1]),
-                         float(np.max(self.model.peak_strain(self.Q))), e_in, e_out, self.steps)
+                         float(np.max(self.model.peak_strain(self.Q))), e_in, e_out, self.steps, e_loss)
 
-    def _energies(self) -> tuple[float, float]:
-        """Electrical work and dissipation over the last period (Newmark's discrete energy balance)."""
+    def _energies(self) -> tuple[float, float, float]:
+        """Electrical work, dissipation and its non-linear material part over the last period.
+
+        Newmark's discrete energy balance: with gamma = 1/2, beta = 1/4 the step is
+        q_{n+1} - q_n = dt v_mid, so a force f does the work (q_{n+1} - q_n) . (f_n + f_{n+1}) / 2
+        in a step; Rayleigh damping dissipates dt v_mid . D v_mid.
+        """
         U = self._U(np.arange(self.steps + 1) * self.dt)
-        f_ext = self.model.internal_force(self.Q, 0.0) - self.model.internal_force(self.Q, U)
         dq = np.diff(self.Q, axis=0)
-        f_mid = 0.5 * (f_ext[1:] + f_ext[:-1])
+
+        def work(f):
+            return float(np.sum(dq * 0.5 * (f[1:] + f[:-1])))
+
+        e_in = work(self.model.internal_force(self.Q, 0.0) - self.model.internal_force(self.Q, U))
         v_mid = 0.5 * (self.V[1:] + self.V[:-1])
-        e_in = float(np.sum(dq * f_mid))
         e_out = float(self.dt * np.sum(v_mid * (self.model.damping @ v_mid.T).T))
-        return e_in, e_out
+        loss = self.model.material_damping
+        e_loss = 0.0 if loss is None else work(loss.force(self.Q, self.V))
+        return e_in, e_out + e_loss, e_loss
 
 
 def fourier(samples: np.ndarray) -> np.ndarray:
