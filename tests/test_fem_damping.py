@@ -13,7 +13,8 @@ from piezobeam.hb import mode_oscillator
 from piezobeam.mhb import Balance
 from piezobeam.mhb.fourier import fourier_basis
 from piezobeam.mhb.models import fem_model, ritz_model
-from piezobeam.mhb.models.fem_damping import DampedFEModel
+from piezobeam.mhb.models.fem_damping import MaterialDampingTerm
+from piezobeam.mhb.models.fem_terms import FETermModel
 from piezobeam.rom import reduced_model
 from piezobeam.system import default_system
 
@@ -32,15 +33,21 @@ F1 = mode_oscillator(SYSTEM, 0, 0.37).natural_frequency_hz
 
 
 def newton(model, omega, voltage, harmonics=3):
+    """Newton on the balance until |dx| < 1e-8 |x|, or until the steps stall at the round-off
+    floor (no longer halving, below 1e-6 |x|): on 48 elements the stiff DOFs put that floor at
+    1e-9 to 1e-7 |x|, varying with the summation order of the force."""
     balance = Balance(model, harmonics)
     x = np.zeros(balance.size)
+    previous = np.inf
     for _ in range(30):
         r, jac = balance.evaluate(x, omega, voltage)
         jac = jac.toarray() if hasattr(jac, "toarray") else jac
         dx = np.linalg.solve(jac, r)
         x = x - dx
-        if np.linalg.norm(dx) < 1e-8 * np.linalg.norm(x):
+        size, scale = np.linalg.norm(dx), np.linalg.norm(x)
+        if size < 1e-8 * scale or (size > 0.5 * previous and size < 1e-6 * scale):
             return balance, x
+        previous = size
     raise AssertionError("Newton did not converge")
 
 
@@ -53,18 +60,28 @@ def fe():
     return fem_model(FEModel.from_system(SYSTEM), point=0.37)
 
 
+def damping_term(fe):
+    return fe.term(MaterialDampingTerm)
+
+
 def test_fem_model_wraps_only_lossy_systems(fe):
-    assert isinstance(fe, DampedFEModel) and fe.rates == 1 and fe.degree == 3
+    assert isinstance(fe, FETermModel) and fe.rates == 1 and fe.degree == 3
+    assert [type(t) for t in fe.terms] == [MaterialDampingTerm]
     plain = fem_model(FEModel.from_system(default_system()), point=0.37)
-    assert not isinstance(plain, DampedFEModel)
+    assert not isinstance(plain, FETermModel)
     # quadrature weights times c_i summed = c_i times the patched length
     from piezobeam.system import section_at
     sec = section_at(SYSTEM, 0.2)
     patched = sum(p.end - p.start for p in SYSTEM.patches)
-    assert fe.c2.sum() == pytest.approx(sec.damping_moment_law[0] * patched, rel=1e-12)
-    assert fe.c3.sum() == pytest.approx(sec.damping_moment_law[1] * patched, rel=1e-12)
+    loss = damping_term(fe).loss
+    assert loss.c2.sum() == pytest.approx(sec.damping_moment_law[0] * patched, rel=1e-12)
+    assert loss.c3.sum() == pytest.approx(sec.damping_moment_law[1] * patched, rel=1e-12)
     with pytest.raises(PiezobeamError, match="velocity"):
         fe.force(np.zeros((1, fe.n)), np.zeros(1))
+
+
+def damping_force(fe, q, v):
+    return damping_term(fe).force(q, None, v)
 
 
 def test_jacobians_against_central_differences(fe):
@@ -85,7 +102,7 @@ def test_jacobians_against_central_differences(fe):
             step = np.zeros_like(x)
             step[:, j] = h
             plus, minus = ((q + step, v), (q - step, v)) if which == 0 else ((q, v + step), (q, v - step))
-            fd = (fe.damping_force(*plus) - fe.damping_force(*minus)) / (2 * h)
+            fd = (damping_force(fe, *plus) - damping_force(fe, *minus)) / (2 * h)
             np.testing.assert_allclose(dense[:, :, j], fd, rtol=1e-7, atol=1e-9 * np.abs(jac).max())
 
 
@@ -96,14 +113,15 @@ def test_energy_per_cycle_balances_the_voltage_input(fe):
     fine = fourier_basis(balance.harmonics, 512)          # exact for the degree-4H power
     q, v = fine.synthesis @ X, omega * (fine.synthesis @ fine.derivative @ X)
     dt = 2 * np.pi / omega / 512
-    nonlinear = fe.damping_power(q, v).sum() * dt        # int (c2 k^2 k'^2 + c3 k'^4) dx dt
+    power = damping_term(fe).power
+    nonlinear = power(q, v).sum() * dt        # int (c2 k^2 k'^2 + c3 k'^4) dx dt
     rayleigh = np.einsum("Ni,ij,Nj->", v, fe.damping.toarray(), v) * dt
     supplied = -np.einsum("Ni,Ni->", v, fe.base.force(q, voltage * fine.cos_tau)) * dt
     assert nonlinear > 0.2 * supplied
     assert nonlinear + rayleigh == pytest.approx(supplied, rel=1e-8)
     # the same state's damping power from the force: v . f_d
-    np.testing.assert_allclose(np.einsum("Ni,Ni->N", v, fe.damping_force(q, v)), fe.damping_power(q, v),
-                               rtol=1e-10, atol=1e-12 * fe.damping_power(q, v).max())
+    np.testing.assert_allclose(np.einsum("Ni,Ni->N", v, damping_force(fe, q, v)), power(q, v),
+                               rtol=1e-10, atol=1e-12 * power(q, v).max())
 
 
 def test_fe_amplitude_against_ritz_converging_with_modes(fe):

@@ -7,6 +7,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from test_fem_damping import amplitude, newton
 
 from piezobeam.errors import PiezobeamError
 from piezobeam.fem import FEModel, fe_response, harmonic_balance
@@ -14,7 +15,6 @@ from piezobeam.fem.newmark import Newmark, warped_frequency
 from piezobeam.fem.steady import Run
 from piezobeam.hb import mode_oscillator
 from piezobeam.integrate import harmonic_balance_start, simulate
-from piezobeam.mhb import Balance
 from piezobeam.mhb.models import fem_model
 from piezobeam.rom import reduced_model
 from piezobeam.system import default_system
@@ -37,17 +37,9 @@ SYSTEM = lossy()
 F1 = mode_oscillator(SYSTEM, 0, X_OUT).natural_frequency_hz
 
 
-def engine_amplitude(model, omega, voltage, harmonics=3):
-    """Newton on the engine's balance of ``model`` (exact in time)."""
-    balance = Balance(model, harmonics)
-    x = np.zeros(balance.size)
-    for _ in range(30):
-        r, jac = balance.evaluate(x, omega, voltage)
-        dx = np.linalg.solve(jac.toarray() if hasattr(jac, "toarray") else jac, r)
-        x = x - dx
-        if np.linalg.norm(dx) < 1e-8 * np.linalg.norm(x):
-            return float(np.hypot(*balance.output_coefficients(x)[1:3]))
-    raise AssertionError("Newton did not converge")
+def engine_amplitude(model, omega, voltage):
+    """The amplitude of Newton's solution of the engine's balance (three harmonics, exact in time)."""
+    return amplitude(*newton(model, omega, voltage))
 
 
 @pytest.fixture(scope="module")

@@ -7,7 +7,7 @@ import pytest
 
 from piezobeam.errors import ConfigError
 from piezobeam.geometry import material_linear, with_geometry
-from piezobeam.geometry.fe_inextensible import fe_inextensible_model
+from piezobeam.geometry.fe_inextensible import InextensibleTerm, fe_inextensible_model
 from piezobeam.mhb import backbone
 from piezobeam.mhb.models import ritz_model
 from piezobeam.rom import reduced_model
@@ -34,7 +34,7 @@ def _coefficient(model, mode, tip):
 
 
 def _geometric_force(model, q, u, v, a):
-    return model._geometric(q, u, v, a)
+    return model.term(InextensibleTerm).force(q, u, v, a)
 
 
 @pytest.fixture(scope="module")

@@ -7,10 +7,12 @@ integrated element by element (3 Gauss points: exact for the quartic N'^T N'), a
 
     force_stretch(q, U) = N (G q + a) - (a a^T / C) q,    N = (q.G.q / 2 + a.q + nu U) / C,
 
-with a a^T / C moved into the linear stiffness.  :class:`StretchedModel` adds it to the FE
-steady model (piezobeam.mhb.models.fem_model) of the geometrically linear beam, so that the
-Ritz and the FE backbones of a restrained beam can be compared.  The Jacobian is dense
-(the axial force couples every DOF), so this is meant for meshes of tens of elements.
+with a a^T / C moved into the linear stiffness.  :class:`StretchingTerm` is summed on the FE
+steady model (piezobeam.mhb.models.fem_model) of the geometrically linear beam by
+:func:`piezobeam.mhb.models.fem_terms.compose`, beside the non-linear material damping of a
+lossy system, so that the Ritz and the FE backbones and forced responses of a restrained beam
+can be compared.  The Jacobian is dense (the axial force couples every DOF), so this is
+meant for meshes of tens of elements.
 """
 
 from __future__ import annotations
@@ -18,25 +20,22 @@ from __future__ import annotations
 from dataclasses import dataclass, field, replace
 
 import numpy as np
-import scipy.sparse as sp
 
-from ..mhb.models._arrays import dense_pattern, frozen
+from ..mhb.models._arrays import frozen
+from ..mhb.models.fem_terms import FETermModel, compose
 from ..system.model import PiezoBeam
 from .stretching import axial_integrals
 
-__all__ = ["StretchedModel", "fe_stretching_model"]
+__all__ = ["StretchingTerm", "fe_stretching_model"]
 
 
 @dataclass(frozen=True, eq=False)
-class StretchedModel:
-    """A steady-state model plus mid-plane stretching in its own coordinates.
+class StretchingTerm:
+    """Mid-plane stretching in the FE model's own coordinates (a term of
+    :mod:`piezobeam.mhb.models.fem_terms`).
 
     Attributes
     ----------
-    n, degree, mass, damping, stiffness, output, pattern
-        The SteadyModel members (stiffness includes a a^T / C; pattern is dense).
-    base : SteadyModel
-        The geometrically linear model.
     slope_matrix : ndarray, shape (n, n)
         G, 1/m (for DOFs in m).
     shift : ndarray, shape (n,)
@@ -45,51 +44,53 @@ class StretchedModel:
         C = int dx / EA, m/N.
     voltage_stretch : float
         nu = int n_U / EA dx, m/V.
+    rates, degree, dense, dissipative
+        0, 3, True (the axial force couples every DOF), False.
+    stiffness : ndarray, shape (n, n), or None
+        a a^T / C, moved into the linear stiffness (None when a = 0).
     """
 
-    n: int
-    degree: int
-    mass: object
-    damping: object
-    stiffness: object
-    output: np.ndarray
-    pattern: tuple
-    base: object = field(repr=False)
     slope_matrix: np.ndarray = field(repr=False)
     shift: np.ndarray = field(repr=False)
     compliance: float
     voltage_stretch: float
+    rates: int = 0
+    degree: int = 3
+    dense: bool = True
+    dissipative: bool = False
+    stiffness: np.ndarray | None = field(init=False, repr=False)
+
+    def __post_init__(self):
+        a = self.shift
+        object.__setattr__(self, "stiffness", frozen(np.outer(a, a) / self.compliance) if np.any(a) else None)
 
     def _axial(self, q, u):
         g = q @ self.slope_matrix.T + self.shift              # (N, n): G q + a
         s = 0.5 * np.einsum("Ni,Ni->N", q, g - self.shift) + q @ self.shift
         return g, (s + self.voltage_stretch * np.asarray(u)) / self.compliance
 
-    def force(self, q, u) -> np.ndarray:
-        """base force + N (G q + a) - (a a^T / C) q, shape (N, n)."""
+    def force(self, q, u, v=None, a=None) -> np.ndarray:
+        """N (G q + a) - (a a^T / C) q, shape (N, n)."""
         q = np.asarray(q)
         g, axial = self._axial(q, u)
         coupling = (q @ self.shift)[:, None] * self.shift / self.compliance
-        return self.base.force(q, u) + axial[:, None] * g - coupling
+        return axial[:, None] * g - coupling
 
-    def force_jacobian(self, q, u) -> np.ndarray:
-        """On the dense :attr:`pattern`, shape (N, n^2)."""
+    def jacobians(self, q, u, v=None, a=None):
+        """(d force / d q, shape (N, n, n); None; None)."""
         q = np.asarray(q)
-        N, n = q.shape
         g, axial = self._axial(q, u)
         dense = (g[:, :, None] * g[:, None, :] - np.outer(self.shift, self.shift)) / self.compliance \
             + axial[:, None, None] * self.slope_matrix
-        base = np.zeros((N, n, n), dtype=dense.dtype)
-        rows, cols = self.base.pattern
-        base[:, rows, cols] = self.base.force_jacobian(q, u)
-        return (base + dense).reshape(N, n * n)
+        return dense, None, None
 
-    def peak_strain(self, q) -> np.ndarray:
-        """The base model's peak ceramic strain (bending strain only)."""
-        return self.base.peak_strain(q)
+    def force_voltage(self, q, u, v=None, a=None) -> np.ndarray:
+        """d force / d u = (nu / C) (G q + a), shape (N, n)."""
+        g, _ = self._axial(np.asarray(q), u)
+        return self.voltage_stretch / self.compliance * g
 
 
-def fe_stretching_model(system: PiezoBeam, *, point: float, elements: int | None = None) -> StretchedModel:
+def fe_stretching_model(system: PiezoBeam, *, point: float, elements: int | None = None) -> FETermModel:
     """The FE model of ``system`` with mid-plane stretching (its ``beam.geometry`` is ignored).
 
     Parameters
@@ -103,7 +104,9 @@ def fe_stretching_model(system: PiezoBeam, *, point: float, elements: int | None
 
     Returns
     -------
-    StretchedModel
+    FETermModel
+        The FE steady model with a :class:`StretchingTerm` (after the non-linear material
+        damping's term when the system is lossy).
 
     Raises
     ------
@@ -111,7 +114,7 @@ def fe_stretching_model(system: PiezoBeam, *, point: float, elements: int | None
         Naming ``beam.geometry`` when an end is free.
     """
     from ..fem import FEModel
-    from ..fem.hermite import gauss_rule, shape_functions
+    from ..fem.hermite import gauss_rule
     from ..mhb.models import fem_model
 
     replace(system.beam, geometry="stretching")          # validates the supports
@@ -126,11 +129,5 @@ def fe_stretching_model(system: PiezoBeam, *, point: float, elements: int | None
     curvature = fe.interpolation(x, 2)
     sections = [mesh.segments[s].section for s in np.repeat(mesh.segment_of, xi.size)]
     g, a, compliance, nu = axial_integrals(weights, sections, slope.T, curvature.T)
-    stiffness = base.stiffness
-    if np.any(a):
-        dense = stiffness.toarray() if sp.issparse(stiffness) else np.asarray(stiffness)
-        stiffness = sp.csr_matrix(dense + np.outer(a, a) / compliance)
-    return StretchedModel(
-        n=base.n, degree=max(3, base.degree), mass=base.mass, damping=base.damping, stiffness=stiffness,
-        output=base.output, pattern=dense_pattern(base.n), base=base, slope_matrix=frozen(g), shift=frozen(a),
-        compliance=compliance, voltage_stretch=nu)
+    return compose(base, (StretchingTerm(slope_matrix=frozen(g), shift=frozen(a), compliance=compliance,
+                                         voltage_stretch=nu),))

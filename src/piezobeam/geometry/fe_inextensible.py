@@ -13,9 +13,10 @@ points of every element, they are evaluated point by point instead of through n^
 Six Gauss points per element integrate all three exactly (rho_A Psi Psi is of degree 10 on
 an element, the curvature terms of degree 6); Psi at the points comes from
 :func:`.inextensible.cumulative_products` with a nested rule of the same order.
-:class:`InextensibleFEModel` adds the terms to the FE steady model of the geometrically
-linear beam (rates = 2 of the engine protocol), so that the Ritz and the FE backbones of an
-axially free beam can be compared.  Its Jacobians are dense: meshes of tens of elements.
+:class:`InextensibleTerm` is summed on the FE steady model of the geometrically linear beam
+by :func:`piezobeam.mhb.models.fem_terms.compose` (rates = 2 of the engine protocol), beside
+the non-linear material damping of a lossy system, so that the Ritz and the FE backbones of
+an axially free beam can be compared.  Its Jacobians are dense: meshes of tens of elements.
 """
 
 from __future__ import annotations
@@ -25,25 +26,23 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from ..mhb.models._arrays import dense_pattern, frozen
+from ..mhb.models._arrays import frozen
+from ..mhb.models.fem_terms import FETermModel, compose
 from ..system.model import PiezoBeam
 from .inextensible import cumulative_products
 
-__all__ = ["InextensibleFEModel", "fe_inextensible_model"]
+__all__ = ["InextensibleTerm", "fe_inextensible_model"]
 
 GAUSS_POINTS = 6
 
 
 @dataclass(frozen=True, eq=False)
-class InextensibleFEModel:
-    """A steady-state FE model plus the inextensible beam's curvature and longitudinal inertia.
+class InextensibleTerm:
+    """The inextensible beam's curvature, voltage and inertia terms on the FE model's DOFs (a
+    term of :mod:`piezobeam.mhb.models.fem_terms`).
 
     Attributes
     ----------
-    n, degree, mass, damping, stiffness, output, pattern, rates
-        The SteadyModel members (pattern dense, rates = 2).
-    base : FEMSteadyModel
-        The geometrically linear model.
     slope, curvature : ndarray, shape (Q, n)
         N' (1) and B (1/m) at the Q Gauss points (for DOFs in m and rad).
     weights : ndarray, shape (Q,)
@@ -53,16 +52,10 @@ class InextensibleFEModel:
         mass per length (kg/m) at the points.
     psi : ndarray, shape (Q, n, n)
         Psi(x) at the points, m (for DOFs in m).
+    rates, degree, dense, dissipative, stiffness
+        2, 3, True (the Jacobians couple every DOF), False, None.
     """
 
-    n: int
-    degree: int
-    mass: object
-    damping: object
-    stiffness: object
-    output: np.ndarray
-    pattern: tuple
-    base: object = field(repr=False)
     slope: np.ndarray = field(repr=False)
     curvature: np.ndarray = field(repr=False)
     weights: np.ndarray = field(repr=False)
@@ -71,12 +64,17 @@ class InextensibleFEModel:
     rho_A: np.ndarray = field(repr=False)
     psi: np.ndarray = field(repr=False)
     rates: int = 2
+    degree: int = 3
+    dense: bool = True
+    dissipative: bool = False
+    stiffness: None = None
     _psi_rows: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self):
         # Psi is symmetric in its last two indices: row j of this holds Psi[q, i, j] at (q, i).
         Q, n, _ = self.psi.shape
-        object.__setattr__(self, "_psi_rows", frozen(np.ascontiguousarray(self.psi.transpose(2, 0, 1)).reshape(n, Q * n)))
+        rows = np.ascontiguousarray(self.psi.transpose(2, 0, 1)).reshape(n, Q * n)
+        object.__setattr__(self, "_psi_rows", frozen(rows))
 
     def _fields(self, q):
         return q @ self.slope.T, q @ self.curvature.T            # w', w'' at (N, Q)
@@ -90,7 +88,9 @@ class InextensibleFEModel:
         """q.Psi.a + v.Psi.v at the points, shape (N, Q) (p = Psi q)."""
         return np.einsum("Nqi,Ni->Nq", p, a) + np.einsum("Nqi,Ni->Nq", self._psi_times(v), v)
 
-    def _geometric(self, q, u, v, a):
+    def force(self, q, u, v, a) -> np.ndarray:
+        """The curvature, voltage and inertia terms of the module docstring, shape (N, n)."""
+        q, v, a = (np.asarray(x, dtype=float) for x in (q, v, a))
         d1, d2 = self._fields(q)
         ei, m01 = self.weights * self.EI, self.weights * self.m01
         u = np.asarray(u, dtype=float)[:, None]
@@ -101,21 +101,15 @@ class InextensibleFEModel:
         inertia = np.einsum("q,Nq,Nqi->Ni", self.weights * self.rho_A, s, p)
         return along_b @ self.curvature + along_slope @ self.slope + inertia
 
-    def force(self, q, u, v, a) -> np.ndarray:
-        """base force + curvature, voltage and inertia terms of the module docstring, shape (N, n)."""
-        q, v, a = (np.asarray(x, dtype=float) for x in (q, v, a))
-        return self.base.force(q, u) + self._geometric(q, u, v, a)
-
     def force_voltage(self, q, u, v=None, a=None) -> np.ndarray:
         """d force / d u, shape (N, n)."""
         q = np.asarray(q, dtype=float)
         d1, d2 = self._fields(q)
         m01 = self.weights * self.m01
-        extra = (0.5 * m01 * d1 ** 2) @ self.curvature + (m01 * d2 * d1) @ self.slope
-        return self.base.force_voltage(q, u) + extra
+        return (0.5 * m01 * d1 ** 2) @ self.curvature + (m01 * d2 * d1) @ self.slope
 
-    def force_jacobian(self, q, u, v, a) -> np.ndarray:
-        """d force / d q on the dense :attr:`pattern`, shape (N, n^2)."""
+    def jacobians(self, q, u, v, a):
+        """(d force / d q, d force / d v, d force / d a), each shape (N, n, n)."""
         q, v, a = (np.asarray(x, dtype=float) for x in (q, v, a))
         N, n = q.shape
         d1, d2 = self._fields(q)
@@ -124,30 +118,15 @@ class InextensibleFEModel:
         b, s1 = self.curvature, self.slope
         cross = 2 * ei * d1 * d2 + u * m01 * d1
         mixed = _weighted_products(cross, b, s1)
-        dense = _weighted_products(ei * d1 ** 2, b, b) + _weighted_products(ei * d2 ** 2 + u * m01 * d2, s1, s1) \
+        dq = _weighted_products(ei * d1 ** 2, b, b) + _weighted_products(ei * d2 ** 2 + u * m01 * d2, s1, s1) \
             + mixed + mixed.transpose(0, 2, 1)
-        p, pa = self._psi_times(q), self._psi_times(a)
+        p, pa, pv = self._psi_times(q), self._psi_times(a), self._psi_times(v)
         rho = self.weights * self.rho_A
         s = self._inertia_scalar(p, v, a)
-        dense += ((rho * s) @ self.psi.reshape(len(rho), -1)).reshape(N, n, n) \
+        dq += ((rho * s) @ self.psi.reshape(len(rho), -1)).reshape(N, n, n) \
             + np.matmul((rho[:, None] * p).transpose(0, 2, 1), pa)
-        base = np.zeros((N, n, n))
-        rows, cols = self.base.pattern
-        base[:, rows, cols] = self.base.force_jacobian(q, np.asarray(u)[:, 0])
-        return (base + dense).reshape(N, n * n)
-
-    def force_rate_jacobian(self, q, u, v, a):
-        """(d force / d v, d force / d a) on :attr:`pattern`, each shape (N, n^2)."""
-        q, v = np.asarray(q, dtype=float), np.asarray(v, dtype=float)
-        p, pv = self._psi_times(q), self._psi_times(v)
-        weighted = (self.weights * self.rho_A)[:, None] * p
-        dv = 2 * np.matmul(weighted.transpose(0, 2, 1), pv)
-        da = np.matmul(weighted.transpose(0, 2, 1), p)
-        return dv.reshape(len(q), -1), da.reshape(len(q), -1)
-
-    def peak_strain(self, q) -> np.ndarray:
-        """The base model's peak ceramic strain (bending strain only)."""
-        return self.base.peak_strain(q)
+        weighted = (rho[:, None] * p).transpose(0, 2, 1)
+        return dq, 2 * np.matmul(weighted, pv), np.matmul(weighted, p)
 
 
 def _weighted_products(c, left, right) -> np.ndarray:
@@ -155,7 +134,7 @@ def _weighted_products(c, left, right) -> np.ndarray:
     return np.matmul((c[:, :, None] * left[None]).transpose(0, 2, 1), right)
 
 
-def fe_inextensible_model(system: PiezoBeam, *, point: float, elements: int | None = None) -> InextensibleFEModel:
+def fe_inextensible_model(system: PiezoBeam, *, point: float, elements: int | None = None) -> FETermModel:
     """The FE model of ``system`` as an inextensible beam (its ``beam.geometry`` is ignored).
 
     Parameters
@@ -169,7 +148,9 @@ def fe_inextensible_model(system: PiezoBeam, *, point: float, elements: int | No
 
     Returns
     -------
-    InextensibleFEModel
+    FETermModel
+        The FE steady model with an :class:`InextensibleTerm` (after the non-linear material
+        damping's term when the system is lossy).
 
     Raises
     ------
@@ -191,11 +172,9 @@ def fe_inextensible_model(system: PiezoBeam, *, point: float, elements: int | No
     sections = [mesh.segments[s].section for s in np.repeat(mesh.segment_of, xi.size)]
     psi = cumulative_products(SimpleNamespace(x=x, weights=weights), lambda s: fe.interpolation(s, 1).T,
                               GAUSS_POINTS, from_right=system.beam.left == "free")
-    return InextensibleFEModel(
-        n=base.n, degree=max(3, base.degree), mass=base.mass, damping=base.damping, stiffness=base.stiffness,
-        output=base.output, pattern=dense_pattern(base.n), base=base,
+    return compose(base, (InextensibleTerm(
         slope=frozen(fe.interpolation(x, 1)), curvature=frozen(fe.interpolation(x, 2)), weights=frozen(weights),
         EI=frozen(np.array([s.EI for s in sections])),
         m01=frozen(np.array([s.moment_law[0, 1] for s in sections])),
         rho_A=frozen(np.array([s.rho_A for s in sections])),
-        psi=frozen(np.ascontiguousarray(psi.transpose(2, 0, 1))))
+        psi=frozen(np.ascontiguousarray(psi.transpose(2, 0, 1)))),))
