@@ -11,8 +11,9 @@ The system file chooses the beam theory (``[beam] geometry``):
 
 :func:`geometric_terms` turns either into additions to the Ritz tensors of eq. (25), from
 the segmented beam's exact shape functions, patches included; :func:`piezobeam.rom.reduced_model`
-adds them when the system asks for them.  :func:`compare_nonlinearities` sets the backbones of a mode under geometry alone, material
-alone and both side by side (the paper's section-2 argument in numbers).
+adds them when the system asks for them.  :func:`compare_nonlinearities` sets the backbones of
+a mode under geometry alone, material alone and both side by side (the paper's section-2
+argument in numbers).
 :func:`.fe.fe_stretching_model` and :func:`.fe_inextensible.fe_inextensible_model` put either
 theory on the finite elements (the second discretisation); :func:`.orbit.periodic_response`
 finds a forced periodic orbit by time integration for models with acceleration-dependent terms

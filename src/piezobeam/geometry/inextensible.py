@@ -42,7 +42,10 @@ __all__ = ["inextensible_terms", "cumulative_products"]
 
 def _symmetrise_last3(t: np.ndarray) -> np.ndarray:
     perms = ((1, 2, 3), (1, 3, 2), (2, 1, 3), (2, 3, 1), (3, 1, 2), (3, 2, 1))
-    return sum(t.transpose((0, *p)) for p in perms) / 6.0
+    out = np.zeros_like(t)
+    for p in perms:
+        out += t.transpose((0, *p))
+    return out / 6.0
 
 
 def cumulative_products(quad, derivative, gauss_points: int, from_right: bool) -> np.ndarray:

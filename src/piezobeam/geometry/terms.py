@@ -43,7 +43,7 @@ class GeometricTerms:
     inertia: np.ndarray
 
     @classmethod
-    def zero(cls, theory: str, n: int) -> "GeometricTerms":
+    def zero(cls, theory: str, n: int) -> GeometricTerms:
         return cls(theory, np.zeros((n, n)), np.zeros(n), np.zeros((n,) * 3), np.zeros((n,) * 4),
                    np.zeros((n, n)), np.zeros((n,) * 3), np.zeros((n,) * 4))
 
