@@ -95,3 +95,27 @@ def test_lossy_stretching_fe_against_the_lossy_stretching_ritz_model():
     linear = amplitude(*newton(ritz_model(reduced_model(with_geometry(system, "linear"), modes=tuple(range(9))),
                                           point=X_MID), omega, voltage))
     assert lossless > 1.4 * fine and linear > 1.05 * fine
+
+
+def test_the_command_line_takes_a_lossy_stretching_file_with_fem(tmp_path, capsys):
+    """``piezobeam response FILE --fem`` builds the FE model under the file's beam theory
+    (piezobeam.geometry.fe_models): the continued state at 100 V is the library's balance of
+    the same lossy stretching FE model (6 elements)."""
+    import json
+
+    from piezobeam.cli.main import main
+    from piezobeam.system.files import dumps
+
+    system = with_loss(_clamped_clamped_paper("stretching", "both"))
+    path = tmp_path / "lossy-stretching.toml"
+    path.write_text(dumps(system), encoding="utf-8")
+    one = ritz_model(reduced_model(system, modes=(0,)), point=X_MID)
+    omega = float(np.sqrt(scipy.linalg.eigh(one.stiffness, one.mass, eigvals_only=True)[0]))
+    code = main(["response", str(path), "--fem", "--elements", "6", "--voltage", "100",
+                 "--frequency", repr(omega / (2 * np.pi)), "--point", "0.2", "--harmonics", "3", "--json"])
+    out = capsys.readouterr()
+    assert code == 0, out.err
+    record = json.loads(out.out)
+    assert record["model_description"] == "finite elements (6 elements, 10 DOFs)"
+    expected = amplitude(*newton(fe_stretching_model(system, point=X_MID, elements=6), omega, 100.0))
+    assert record["points"][0]["amplitude_m"][0] == pytest.approx(expected, rel=1e-7)

@@ -131,12 +131,10 @@ def steady_setup(file: Path | None, *, mode: int, modes=None, fem=False, element
     x = system.check_point(system.default_point if point is None else point, "--point")
     source = str(file) if file is not None else "default"
     if fem:
-        from ..fem import FEModel
-        from ..mhb.models import fem_model
+        from ..geometry.fe_models import fe_steady_model
 
-        fe = FEModel.from_system(system, elements=elements)
-        model = fem_model(fe, point=x)
-        desc = f"finite elements ({fe.mesh.n_elements} elements, {model.n} DOFs)"
+        model = fe_steady_model(system, point=x, elements=elements)  # with the file's beam theory
+        desc = f"finite elements ({model.fe_model.mesh.n_elements} elements, {model.n} DOFs)"
         return SteadySetup(model, "fem", desc, k, _linear_frequency_hz(model, k), x, system.convention, source)
     if modes is not None:
         from ..mhb.models import ritz_model

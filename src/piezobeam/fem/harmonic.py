@@ -10,7 +10,9 @@ With ``time_step`` set, every harmonic's frequency h Omega in the inertia and da
 terms is replaced by (2/dt) tan(h Omega dt / 2): the balance then describes (up to the
 harmonics kept) the periodic orbit of the Newmark average-acceleration scheme with that
 step, which is how :func:`~piezobeam.fem.response.fe_response` starts the time
-integration next to the orbit it converges to.
+integration next to the orbit it converges to.  The non-linear material damping of lossy
+sections (:mod:`~piezobeam.fem.damping`) is balanced with the rest of the force, its
+velocity taken at the same (warped) frequencies.
 """
 
 from __future__ import annotations

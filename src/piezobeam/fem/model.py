@@ -9,7 +9,8 @@ chosen convention).  Lagrange's equations with Rayleigh damping (eq. 28) read
 
     M q'' + D q' + f_int(q, U) = 0,    f_int = dPi/dq = int B^T M(kappa, U) dx,
 
-so the electrical forcing is part of -dPi/dq.  Its linear part is the load vector per
+so the electrical forcing is part of -dPi/dq (a lossy section adds the non-linear material
+damping f_d(q, q'), :attr:`FEModel.material_damping`).  Its linear part is the load vector per
 volt ``load = -int B^T Gamma0 dx`` (the virtual work of U Gamma0 delta kappa), and the
 linear stiffness is K = int B^T EI B dx.  Every integral uses Gauss quadrature exact for
 the polynomial degree of its integrand (kappa is linear on an element).
@@ -64,8 +65,9 @@ class FEModel:
             from ..errors import ConfigError
             raise ConfigError("beam.geometry",
                               f"the finite elements are geometrically linear; geometry = "
-                              f"{system.beam.geometry!r} is modelled by the Ritz model (and stretching "
-                              "by piezobeam.geometry.fe.fe_stretching_model)")
+                              f"{system.beam.geometry!r} is modelled by the Ritz model (and on the elements by "
+                              "piezobeam.geometry.fe.fe_stretching_model or "
+                              "piezobeam.geometry.fe_inextensible.fe_inextensible_model)")
         return cls(system, build_mesh(system, elements=elements, size=size, **mesh_options))
 
     # -- element data --------------------------------------------------------------

@@ -165,6 +165,10 @@ def fe_response(system_or_model: PiezoBeam | FEModel, *, frequency_hz: float | N
                 start: str | FEHarmonicBalance = "hb", max_time_step_error: float = 0.05) -> FEResponse:
     """Steady-state response of the non-linear FE model to U = voltage cos(2 pi f t).
 
+    Lossy sections (``strain_damping_2``, ``rate_damping_3``) add the non-linear material
+    damping to the integrated force (:mod:`~piezobeam.fem.damping`); ``loss_energy`` is its
+    dissipation over the last period.
+
     Parameters
     ----------
     system_or_model : PiezoBeam or FEModel

@@ -5,7 +5,9 @@ from that period's samples.  The slowest transient decays by r = exp(-sigma T) p
 period (sigma = alpha/2 + beta omega_1^2/2, the Rayleigh decay rate of the first mode),
 so |A_k - A_{k-1}| / (A_k (1 - r)) estimates the remaining relative distance to the
 steady state; the run has *settled* once that estimate stays below ``tol`` for
-``settle_periods`` periods in a row.
+``settle_periods`` periods in a row.  The non-linear material damping (:mod:`.damping`) is
+part of the force; it only speeds the decay, so the Rayleigh r keeps the estimate on the
+safe side.
 """
 
 from __future__ import annotations
