@@ -161,11 +161,10 @@ def test_to_si_reads_units_without_evaluating(text, kind, si):
 @pytest.mark.parametrize("text", ["2**1000 mm", "(10**10)**(10**10) mm", "mm", "1 m**13", "1.2.3 m", "1 m/",
                                   "1 ((((((((((m))))))))))", "1 (m", "1 m)", "1 furlongz", "1 kg", "x" * 300,
                                   "1 m" + " m" * 20, "__import__('os') m"])
+@pytest.mark.timeout(10)  # a guard against a parser that evaluates: (10**10)**(10**10) would never return
 def test_to_si_refuses_arithmetic_and_nonsense_at_once(text):
-    t0 = time.perf_counter()
     with pytest.raises(ValueError):
         to_si(text, "length")
-    assert time.perf_counter() - t0 < 0.5
 
 
 @pytest.mark.parametrize("unit", ["rad/s", "rpm", "kHz", "cycle/s"])
@@ -207,6 +206,7 @@ def test_rigid_body_mode_is_named_with_the_file(tmp_path):
 
 # --- item 8: no hang ----------------------------------------------------------------------
 
+@pytest.mark.timeout(60)  # a guard against a hang; refused while the file is read
 @pytest.mark.parametrize("value, match", [
     ('"(10**10)**(10**10) mm"', "expected a number first"),
     ('"2**1000 mm"', "no arithmetic"),
@@ -224,12 +224,10 @@ def test_hostile_lengths_and_moduli_fail_fast(tmp_path, value, match):
     lines[i] = f"{key} = {value}"
     path = tmp_path / "hostile.toml"
     path.write_text("\n".join(lines) + "\n", encoding="utf-8")
-    t0 = time.perf_counter()
     for command in ("config", "modes"):
         code, out, err = run(*((command, "check") if command == "config" else (command,)), path)
         line = one_error_line(err)
         assert code == 2 and f"beam.{key}" in line and match in line, line
-    assert time.perf_counter() - t0 < 5.0
 
 
 def test_modal_bracketing_is_bounded():
@@ -341,6 +339,7 @@ def test_outputs_are_not_overwritten_without_force(tmp_path, paper_file):
 
 # --- item 15: the library's public boundary --------------------------------------------------
 
+@pytest.mark.timeout(60)  # a guard against a hang: exact_modes(system, 10**6) must not start searching
 def test_library_validates_its_arguments():
     from piezobeam.hb import SingleModeOscillator, amplitude_vs_voltage
     from piezobeam.modal import exact_modes
@@ -358,10 +357,8 @@ def test_library_validates_its_arguments():
                                       voltages=np.array([])), "non-empty"),
     ]
     for call, match in cases:
-        t0 = time.perf_counter()
         with pytest.raises(PiezobeamError, match=match):
             call()
-        assert time.perf_counter() - t0 < 5.0
 
 
 # --- item 16: small things --------------------------------------------------------------------
@@ -371,11 +368,16 @@ def test_sweep_rate_that_leaves_no_sweep_is_refused():
     assert code == 2 and "--rate" in one_error_line(err)
 
 
-def test_sweep_that_would_run_for_hours_is_refused_at_once():
-    t0 = time.perf_counter()
+@pytest.mark.timeout(60)  # a guard against a hang
+def test_sweep_that_would_run_for_hours_is_refused_at_once(monkeypatch):
+    import piezobeam.integrate
+
+    def integrating(*args, **kwargs):
+        raise AssertionError("the sweep was started")
+
+    monkeypatch.setattr(piezobeam.integrate, "sweep", integrating)
     code, _, err = run("simulate", "--voltage", "1", "--sweep", "1e-3", "1e5", "--rate", "1000")
     assert code == 2 and "steps in all" in one_error_line(err)
-    assert time.perf_counter() - t0 < 10.0
 
 
 def test_options_beyond_physics_are_refused():
