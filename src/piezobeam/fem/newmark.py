@@ -118,14 +118,15 @@ class Newmark:
         return BandedLU(self._mass_band).solve(rhs)
 
     def effective_tangent(self, q: np.ndarray, t: float) -> np.ndarray:
-        """dr/dq of the current step's equation at q, in band storage (module docstring)."""
+        """dr/dq of the equation of the step last begun by :meth:`step`, at q, in band storage
+        (module docstring)."""
         v, _ = self._kinematics(q, *self._start)
         stiffness, rate = self.tangent_band(q, v, t)
         band = self._inertia_band + stiffness
         return band if rate is None else band + self._c1 * rate
 
     def residual(self, q: np.ndarray, t: float) -> np.ndarray:
-        """r(q) of the current step's equation (module docstring), shape (n,)."""
+        """r(q) of the equation of the step last begun by :meth:`step` (module docstring), shape (n,)."""
         v, a = self._kinematics(q, *self._start)
         return self._M @ a + self._D @ v + self.force(q, v, t)
 
