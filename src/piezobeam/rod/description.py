@@ -131,7 +131,7 @@ class Rod:
             self._check_support(end)
         if self.electrodes not in ELECTRODES:
             raise ConfigError("rod.electrodes", f"unknown face {self.electrodes!r}; expected one of "
-                                                f"{', '.join(ELECTRODES)} (end faces: 33-effect, side faces: 31-effect)")
+                              f"{', '.join(ELECTRODES)} (end faces: 33-effect, side faces: 31-effect)")
         if self.electrodes == "sides" and self.diameter is not None:
             raise ConfigError("rod.electrodes", "side electrodes need a rectangular section (width, thickness)")
         active = "compliance_33E" if self.electrodes == "ends" else "compliance_11E"
@@ -174,19 +174,27 @@ class Rod:
             raise ConfigError(f"rod.{end}_mass", f"given, but rod.{end} is {kind!r}, not 'mass'")
 
     # -- derived quantities (one place) --------------------------------------------------
+    def _rectangle(self) -> tuple[float, float]:
+        """(width, thickness) of a rectangular section (checked present in __post_init__)."""
+        if self.width is None or self.thickness is None:
+            raise ConfigError("rod.width", "missing: the rod's section is not rectangular")
+        return self.width, self.thickness
+
     @property
     def area(self) -> float:
         """Cross-section A, m^2."""
         if self.diameter is not None:
             return math.pi * self.diameter**2 / 4.0
-        return self.width * self.thickness
+        width, thickness = self._rectangle()
+        return width * thickness
 
     @property
     def polar_radius_squared(self) -> float:
         """r^2 = J/A, m^2 (polar radius of gyration of the section)."""
         if self.diameter is not None:
             return self.diameter**2 / 8.0
-        return (self.width**2 + self.thickness**2) / 12.0
+        width, thickness = self._rectangle()
+        return (width**2 + thickness**2) / 12.0
 
     @property
     def love_length_squared(self) -> float:
@@ -227,12 +235,12 @@ class Rod:
     @property
     def electrode_gap(self) -> float:
         """Distance between the electrodes, m."""
-        return self.length if self.electrodes == "ends" else self.thickness
+        return self.length if self.electrodes == "ends" else self._rectangle()[1]
 
     @property
     def electrode_area(self) -> float:
         """Area of one electrode, m^2."""
-        return self.area if self.electrodes == "ends" else self.length * self.width
+        return self.area if self.electrodes == "ends" else self.length * self._rectangle()[0]
 
     @property
     def capacitance_clamped(self) -> float:

@@ -52,7 +52,7 @@ class RodLaw:
     electrode_width: float
 
     @classmethod
-    def of(cls, rod) -> "RodLaw":
+    def of(cls, rod) -> RodLaw:
         """The law of a :class:`~piezobeam.rod.Rod`."""
         m = rod.material
         c, d = 1.0 / rod.compliance_E, rod.d

@@ -163,7 +163,8 @@ def rod_modes(rod, n=4) -> RodModes:
         count[0] += 1
         return np.linalg.det(characteristic_matrix(lam0, rod.left, rod.right, k2, *mu, eps))
 
-    roots, lo, step = [], 1e-6, np.pi / 64
+    roots: list[float] = []
+    lo, step = 1e-6, np.pi / 64
     f_lo = det(lo)
     while len(roots) < n:
         hi = lo + step
