@@ -2,20 +2,24 @@
 
 A measured sweep is the amplitude at the rod's measurement point at a set of frequencies,
 taken by a slow sweep up or down at one voltage (the experimenter's record of Fig. 6).  The
-forward model is the rod's frequency response by continuation (:func:`piezobeam.rod.sweep.
-sweep`: multi-harmonic balance of the Ritz model, folds and Hill stability).  Each measured
-point (f, A) is compared with the nearest point of the model's *stable* states in the plane
-(f / f_scale, A / A_measured): a measured steady state is stable, any branch will do (the
-sweep history is not needed), and a point beyond one of the model's folds is pulled toward the
-fold smoothly instead of jumping to the other branch.  Each point gives two residuals, the
-frequency and the relative amplitude components of that distance; scipy's ``least_squares`` minimises their squares on
+forward model is the rod's Ritz model on the balance (:mod:`piezobeam.mhb`): one continuation
+per voltage through the records' band (Hill stability, folds located on the balance), cut into
+its stable branches, and at every measured frequency the state of each branch solved there by
+Newton (:mod:`piezobeam.rod.branches`).  A measured steady state is stable and lies on one of
+them: each point (f, A) is compared with every branch, at equal frequency where the branch
+covers f (residuals 0 and A_model / A - 1), else with the branch's nearer end, a fold
+(residuals (f_fold - f) / f_scale and A_fold / A - 1), and the nearest branch in that plane is
+the one it is on.  The residuals are smooth functions of the parameters (the states are the
+balance's, not points of a polyline whose vertices move with the parameters), and continuous
+where a model fold passes a data point.  scipy's ``least_squares`` minimises their squares on
 parameters scaled by their natural sizes, as in :mod:`piezobeam.identify.parameters`
-(E_c^(2) ~ E0 / S_ref^2 at the data's largest strain S_ref, and so on).
+(E_c^(2) ~ E0 / S_ref^2 at the data's largest strain S_ref, and so on); the Jacobian re-solves
+each point's state by Newton at the perturbed parameters.
 
 After the fit the scaled Jacobian's singular values tell what the records determine: a
 parameter is *identifiable* when it has a share of the well-determined directions (singular
 value above ``rank_tolerance`` times the largest); standard errors follow from the residual
-variance when the data are not exact.
+variance of the amplitudes (one measurement per point) when the data are not exact.
 """
 
 from __future__ import annotations
@@ -27,6 +31,11 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from ..errors import PiezobeamError
+from ..mhb import frequency_response
+from ..mhb.balance import Balance
+from ..mhb.response import refine_state
+from .branches import Branch, BranchSet, output_amplitude
+from .ritz import rod_ritz
 
 __all__ = ["RodRecord", "RodFit", "ROD_PARAMETERS", "synthesize_sweep", "fit_sweeps"]
 
@@ -76,75 +85,135 @@ def _with(rod, values: dict):
     return replace(rod, material=replace(rod.material, **values))
 
 
-def _crossings(path, fi, first=0, last=None):
-    """(amplitude, stable) of every crossing of the path with frequency fi, within path
-    points first..last (linear interpolation along each segment)."""
-    f, a, st = path.frequency_hz, path.amplitude_m, np.asarray(path.stable, bool)
-    last = len(f) - 1 if last is None else last
-    k = np.arange(first, last)
-    lo, hi = f[k], f[k + 1]
-    seg = k[(np.minimum(lo, hi) <= fi) & (fi <= np.maximum(lo, hi)) & (lo != hi)]
-    t = (fi - f[seg]) / (f[seg + 1] - f[seg])
-    return a[seg] + t * (a[seg + 1] - a[seg]), st[seg] & st[seg + 1]
-
-
-def _distances(path, frequency_hz, measured, frequency_scale):
-    """For each measured point, (df / frequency_scale, dA / A) to the nearest point of the
-    path's stable part in that plane (NaN pair if the path has no stable segment)."""
-    f, a, st = path.frequency_hz, path.amplitude_m, np.asarray(path.stable, bool)
-    k = np.flatnonzero(st[:-1] & st[1:])
-    out = np.full((len(frequency_hz), 2), np.nan)
-    for i, (fi, ai) in enumerate(zip(frequency_hz, measured)):
-        if k.size == 0:
-            continue
-        u0, u1 = f[k] / frequency_scale, f[k + 1] / frequency_scale
-        v0, v1 = a[k] / ai, a[k + 1] / ai
-        du, dv = u1 - u0, v1 - v0
-        ui, vi = fi / frequency_scale, 1.0
-        t = np.clip(((ui - u0) * du + (vi - v0) * dv) / np.maximum(du * du + dv * dv, 1e-300), 0.0, 1.0)
-        pu, pv = u0 + t * du, v0 + t * dv
-        j = np.argmin((ui - pu) ** 2 + (vi - pv) ** 2)
-        out[i] = (pu[j] - ui, pv[j] - vi)
-    return out
-
-
-def _branch(result, record: RodRecord) -> np.ndarray:
-    """Amplitude of the branch a slow sweep in the record's direction is on (synthesis): the
-    path before its first fold up to the jump frequency, the path after its last fold beyond
-    it (:func:`piezobeam.rod.sweep._sweeps`)."""
-    path = result.path
-    folds = sorted((b for b in path.bifurcations if b.kind == "fold"), key=lambda b: b.index)
-    out = np.full(record.frequency_hz.size, np.nan)
-    for i, fi in enumerate(record.frequency_hz):
-        if len(folds) < 2:
-            parts = [(0, None)]
-        elif record.direction == "up":
-            parts = [(0, folds[0].index)] if fi <= result.jump_up_hz else [(folds[-1].index, None)]
-        else:
-            parts = [(folds[-1].index, None)] if fi >= result.jump_down_hz else [(0, folds[0].index)]
-        amp, stable = _crossings(path, fi, *parts[0])
-        if amp.size:
-            out[i] = amp[np.argmax(stable)] if stable.any() else amp[0]
-    return out
-
-
-def _responses(rod, records, modes, harmonics):
-    """The rod's continued response at each record's voltage (one sweep per voltage)."""
-    from .sweep import sweep
-
+def _responses(rod, records, modes, harmonics) -> dict[float, BranchSet]:
+    """The rod's stable branches at each record's voltage: one continuation per voltage through
+    the band of its records (widened by ``_MARGIN``), cut into branches (:mod:`.branches`)."""
+    model = rod_ritz(rod, n=modes)
     out = {}
-    for rec in records:
-        key = float(rec.voltage)
-        if key not in out:
-            lo = min(float(r.frequency_hz.min()) for r in records if r.voltage == rec.voltage)
-            hi = max(float(r.frequency_hz.max()) for r in records if r.voltage == rec.voltage)
-            out[key] = sweep(rod, voltage=key, band_hz=(lo * (1 - _MARGIN), hi * (1 + _MARGIN)),
-                             modes=modes, harmonics=harmonics)
+    for voltage in sorted({float(r.voltage) for r in records}):
+        f = np.concatenate([r.frequency_hz for r in records if r.voltage == voltage])
+        path = frequency_response(model, voltage=voltage, band_hz=(f.min() * (1 - _MARGIN), f.max() * (1 + _MARGIN)),
+                                  harmonics=harmonics)
+        out[voltage] = BranchSet(path, model)
     return out
+
+
+def _amplitude_on(branches: BranchSet, branch: Branch | None, frequency_hz: float) -> float:
+    x = None if branch is None else branches.state(branch, 2 * math.pi * frequency_hz)
+    return math.nan if x is None else branches.amplitude(x)
+
+
+def _swept(branches: BranchSet, record: RodRecord) -> np.ndarray:
+    """Amplitudes a slow sweep in the record's order meets: it starts on the branch of smallest
+    amplitude at the first frequency (the state reached from rest), stays on a branch while the
+    branch lasts, and where it ends (a fold: the jump) goes on on the branch that covers the next
+    frequency (of several, the one nearest in amplitude to the end it left)."""
+    out = np.full(record.frequency_hz.size, np.nan)
+    current, left = None, math.nan
+    for i, f in enumerate(record.frequency_hz):
+        w = 2 * math.pi * f
+        if current is None or not current.covers(w):
+            if current is not None:
+                left = float(current.amplitude_m[current.nearest_end(w)])
+            covering = [b for b in branches.branches if b.covers(w)]
+            if not covering:
+                current = None
+                continue
+            levels = [float(np.interp(w, b.omega, b.amplitude_m)) for b in covering]
+            key = np.abs(np.log(np.array(levels) / left)) if math.isfinite(left) else np.array(levels)
+            current = covering[int(np.argmin(key))]
+        out[i] = _amplitude_on(branches, current, f)
+    return out
+
+
+def _misfits(branches: BranchSet, record: RodRecord, frequency_scale: float):
+    """(df / frequency_scale, A_model / A - 1) of every measured point, shape (n, 2), and the
+    balance state each is compared with (None where it is a branch's end or there is no branch).
+
+    Against each stable branch: the balance state at the point's frequency when the branch
+    covers it (df = 0), else the branch's nearer end (a fold, located on the balance); the
+    branch nearest in that plane is the one the point is on.  NaN when there is no branch."""
+    out = np.full((record.frequency_hz.size, 2), np.nan)
+    states: list[np.ndarray | None] = [None] * record.frequency_hz.size
+    for i, (f, a) in enumerate(zip(record.frequency_hz, record.amplitude_m)):
+        w, best = 2 * math.pi * f, math.inf
+        for b in branches.branches:
+            x = branches.state(b, w) if b.covers(w) else None
+            if x is not None:
+                candidate = (0.0, branches.amplitude(x) / a - 1.0)
+            elif b.covers(w):
+                continue
+            else:
+                k = b.nearest_end(w)
+                candidate = ((b.omega[k] / (2 * math.pi) - f) / frequency_scale, b.amplitude_m[k] / a - 1.0)
+            size = math.hypot(*candidate)
+            if size < best:
+                best, out[i], states[i] = size, candidate, x
+    return out, states
+
+
+class _Objective:
+    """The fit's residuals (:func:`_misfits` of every record) in scaled parameters, and their
+    Jacobian by forward differences: a perturbed parameter re-solves each point's state by
+    Newton from the unperturbed one (the branch is known), and only when some point is compared
+    with a branch's end is the whole response continued again."""
+
+    def __init__(self, rod, records, names, scale, *, modes, harmonics, frequency_scale, step=1e-7):
+        self.rod, self.records, self.names, self.scale = rod, records, names, scale
+        self.modes, self.harmonics, self.frequency_scale, self.step = modes, harmonics, frequency_scale, step
+        self.nfev = 0
+        self._last: tuple | None = None
+
+    def rod_at(self, x):
+        return _with(self.rod, dict(zip(self.names, np.asarray(x) * self.scale)))
+
+    def _evaluate(self, x):
+        self.nfev += 1
+        cache = _responses(self.rod_at(x), self.records, self.modes, self.harmonics)
+        r, states = [], []
+        for rec in self.records:
+            branches = cache[float(rec.voltage)]
+            misfit, at = _misfits(branches, rec, self.frequency_scale)
+            r.append(misfit.ravel())
+            states += [None if s is None else (branches.voltage, 2 * math.pi * f, s, branches.balance.harmonics)
+                       for f, s in zip(rec.frequency_hz, at)]
+        r = np.concatenate(r)
+        return np.where(np.isfinite(r), r, 1e3), states
+
+    def residual(self, x):
+        r, states = self._evaluate(x)
+        self._last = (np.array(x, dtype=float), r, states)
+        return r
+
+    def jacobian(self, x):
+        if self._last is None or not np.array_equal(self._last[0], x):
+            self.residual(x)
+        assert self._last is not None
+        x0, r0, states = self._last
+        jac = np.empty((r0.size, x0.size))
+        for j in range(x0.size):
+            xj = x0.copy()
+            xj[j] += self.step * max(1.0, abs(x0[j]))
+            r = self._warm(xj, states) if all(s is not None for s in states) else None
+            jac[:, j] = ((self._evaluate(xj)[0] if r is None else r) - r0) / (xj[j] - x0[j])
+        return jac
+
+    def _warm(self, x, states):
+        model = rod_ritz(self.rod_at(x), n=self.modes)
+        balances: dict[int, Balance] = {}
+        measured = np.concatenate([rec.amplitude_m for rec in self.records])
+        out = np.zeros(2 * len(states))
+        for i, (voltage, omega, guess, H) in enumerate(states):
+            b = balances.setdefault(H, Balance(model, H))
+            got = refine_state(b, guess, omega=omega, voltage=voltage, tolerance=1e-12, max_iterations=30)
+            if got is None:
+                return None
+            out[2 * i + 1] = output_amplitude(b, got[0]) / measured[i] - 1.0
+        return out
 
 
 def predict(rod, records, *, modes: int = 1, harmonics: int = 3) -> list[np.ndarray]:
-    """Model amplitudes (m) of every record, by continuation of the rod's response.
+    """Model amplitudes (m) of every record: what a slow sweep in the record's order measures.
 
     Parameters
     ----------
@@ -152,12 +221,14 @@ def predict(rod, records, *, modes: int = 1, harmonics: int = 3) -> list[np.ndar
     records : sequence of RodRecord
     modes, harmonics : int
         Ritz modes and harmonics of the balance.
+
     Returns
     -------
     list of ndarray, shape (n_i,)
+        NaN where no stable branch covers the frequency.
     """
     cache = _responses(rod, records, modes, harmonics)
-    return [_branch(cache[float(rec.voltage)], rec) for rec in records]
+    return [_swept(cache[float(rec.voltage)], rec) for rec in records]
 
 
 def synthesize_sweep(rod, *, voltage: float, frequency_hz, direction: str, modes: int = 1,
@@ -232,8 +303,6 @@ class RodFit:
 
 def _scales(rod, names, start, records) -> np.ndarray:
     """Natural sizes (module docstring) unless the start is larger than a thousandth of them."""
-    from .ritz import rod_ritz
-
     mat = rod.material
     e0 = 1.0 / (mat.compliance_33E if rod.electrodes == "ends" else mat.compliance_11E)
     d0 = abs(mat.d33 if rod.electrodes == "ends" else mat.d31)
@@ -265,8 +334,8 @@ def fit_sweeps(rod, records, parameters=("youngs_modulus_2",), *, start=None, mo
     rank_tolerance : float
         Relative singular value below which a direction counts as undetermined.
     frequency_scale_hz : float, optional
-        The frequency that weighs like a 100 % amplitude error in the distance of a point to
-        the model's curve (module docstring); default a tenth of the data's band.
+        The frequency that weighs like a 100 % amplitude error in the distance of a point
+        beyond a model fold to the fold (module docstring); default a tenth of the data's band.
 
     Returns
     -------
@@ -288,34 +357,26 @@ def fit_sweeps(rod, records, parameters=("youngs_modulus_2",), *, start=None, mo
     current = {n: float(getattr(rod.material, n)) for n in names}
     start = {**current, **(start or {})}
     scale = _scales(rod, names, start, records)
-    counter = {"nfev": 0}
     lower = np.array([1.0 / s if n == "quality_factor" else -np.inf for n, s in zip(names, scale)])
-
     fscale = frequency_scale_hz or max(float(np.ptp(np.concatenate([r.frequency_hz for r in records]))) / 10, 1e-9)
-
-    def residual(x):
-        counter["nfev"] += 1
-        values = dict(zip(names, np.asarray(x) * scale))
-        cache = _responses(_with(rod, values), records, modes, harmonics)
-        r = np.concatenate([_distances(cache[float(rec.voltage)].path, rec.frequency_hz, rec.amplitude_m,
-                                       fscale).ravel() for rec in records])
-        return np.where(np.isfinite(r), r, 1e3)
-
+    objective = _Objective(rod, records, names, scale, modes=modes, harmonics=harmonics, frequency_scale=fscale)
     x0 = np.array([start[n] for n in names]) / scale
-    sol = least_squares(residual, x0, bounds=(lower, np.inf), diff_step=1e-7, xtol=tolerance,
+    sol = least_squares(objective.residual, x0, jac=objective.jacobian, bounds=(lower, np.inf), xtol=tolerance,
                         ftol=tolerance, gtol=tolerance, max_nfev=max_nfev or 30 * (len(names) + 1))
     s = np.linalg.svd(sol.jac, compute_uv=False)
     _, _, vt = np.linalg.svd(sol.jac)
     good = s > rank_tolerance * s[0] if s.size and s[0] > 0 else np.zeros(len(names), bool)
     share = (vt[good] ** 2).sum(axis=0) if good.any() else np.zeros(len(names))
     identifiable = tuple(n for n, w in zip(names, share) if w > 0.5)
-    dof = max(sol.fun.size - len(names), 1)
-    sigma2 = 2.0 * sol.cost / dof
+    # the frequency components only keep a point beyond a model fold continuous (they vanish
+    # where the branch covers the point): a point's measurement is its amplitude, one per point
+    jac, amp = sol.jac[1::2], sol.fun[1::2]
+    sigma2 = float(amp @ amp) / max(amp.size - len(names), 1)
     with np.errstate(divide="ignore", invalid="ignore"):
-        cov = sigma2 * np.linalg.pinv(sol.jac.T @ sol.jac)
+        cov = sigma2 * np.linalg.pinv(jac.T @ jac)
     values = dict(zip(names, (sol.x * scale).tolist()))
     stderr = dict(zip(names, (np.sqrt(np.maximum(np.diag(cov), 0.0)) * scale).tolist()))
-    rms = float(np.sqrt(np.mean(sol.fun**2)))  # of the distances in the (f / scale, A / A_data) plane
+    rms = float(np.sqrt(np.mean(sol.fun**2)))  # of both components of every point
     return RodFit(names, values, start, stderr, s, identifiable,
                   tuple(n for n in names if n not in identifiable), _with(rod, values), rms,
-                  bool(sol.success), str(sol.message), counter["nfev"])
+                  bool(sol.success), str(sol.message), objective.nfev)
