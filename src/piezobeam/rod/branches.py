@@ -3,8 +3,9 @@
 A continued frequency response (:class:`~piezobeam.mhb.SteadyPath`) is cut at its located
 bifurcations (folds, and any other loss of stability) into pieces on which the frequency is
 monotone; the stable pieces are the *branches* a measurement or a slow sweep can be on.  A
-branch ends at a located bifurcation (a state on the balance, found by the continuation) or at
-the band's end.
+branch ends at a located bifurcation (a state on the balance, found by the continuation), at
+the band's end, or, where the continuation could not locate a fold, at the last path point
+before the frequency turns.
 
 At a frequency inside a branch the state is Newton-corrected on the balance from the chord
 between the two branch points around it; it is accepted when it is stable and lies on that
