@@ -7,16 +7,20 @@ from dataclasses import replace
 import numpy as np
 import pytest
 import scipy.linalg
+from numpy.polynomial import Polynomial
 from test_fem_damping import amplitude, newton
 from test_geometry import _clamped_clamped_paper
 
+from piezobeam.fem.hermite import curvature_matrix, gauss_rule
 from piezobeam.geometry import material_linear, with_geometry
 from piezobeam.geometry.fe import StretchingTerm, fe_stretching_model
 from piezobeam.geometry.fe_inextensible import InextensibleTerm, fe_inextensible_model
+from piezobeam.mhb.fourier import fourier_basis
 from piezobeam.mhb.models import ritz_model
 from piezobeam.mhb.models.fem_damping import MaterialDampingTerm
+from piezobeam.modal import exact_modes
 from piezobeam.rom import reduced_model
-from piezobeam.system import default_system
+from piezobeam.system import default_system, segments
 
 X_MID = 0.2
 
@@ -119,3 +123,126 @@ def test_the_command_line_takes_a_lossy_stretching_file_with_fem(tmp_path, capsy
     assert record["model_description"] == "finite elements (6 elements, 10 DOFs)"
     expected = amplitude(*newton(fe_stretching_model(system, point=X_MID, elements=6), omega, 100.0))
     assert record["points"][0]["amplitude_m"][0] == pytest.approx(expected, rel=1e-7)
+
+
+def static_voltage_shape(system):
+    """The clamped-clamped beam's static deflection under 1 V, as [(x0, x1, (w, w', w''))] per
+    segment (numpy Polynomials).  Unloaded, the moment m_10 w'' + m_01 is linear in x, so
+    w'' = (c0 + c1 x - m_01) / m_10 on every segment, integrated from w = w' = 0 at x = 0, with
+    c0, c1 making w and w' vanish at x = l.  Its curvature jumps at a patch edge by the
+    actuation moment over EI, which no sum of exact modes does (their EI Phi'' is continuous)."""
+    segs = segments(system)
+
+    def pieces(c0, c1):
+        out, slope, disp = [], 0.0, 0.0
+        for s in segs:
+            (m01, m10) = s.section.moment_law[0, 1], s.section.moment_law[1, 0]
+            curvature = Polynomial([(c0 - m01) / m10, c1 / m10])
+            d1 = curvature.integ(lbnd=s.x0) + slope
+            d0 = d1.integ(lbnd=s.x0) + disp
+            out.append((s.x0, s.x1, (d0, d1, curvature)))
+            slope, disp = d1(s.x1), d0(s.x1)
+        return out, np.array([slope, disp])
+
+    _, free = pieces(0.0, 0.0)
+    columns = np.array([pieces(1.0, 0.0)[1] - free, pieces(0.0, 1.0)[1] - free]).T
+    return pieces(*np.linalg.solve(columns, -free))[0]
+
+
+class WithShape:
+    """The exact modes of ``system`` and one more shape function after them (``pieces`` as
+    :func:`static_voltage_shape` returns them, scaled to 1 at mid-span): a Ritz basis for
+    ``reduced_model(..., modal=)``."""
+
+    def __init__(self, system, count, pieces):
+        self.modes = exact_modes(system, count)
+        self.pieces = pieces
+        self.n_rigid = self.modes.n_rigid
+        self.omega = np.append(self.modes.omega, self.modes.omega[-1])
+        self.scale = 1.0 / abs(pieces[1][2][0](0.2))
+
+    def shapes(self, x, derivative=0):
+        x = np.atleast_1d(np.asarray(x, dtype=float))
+        extra = np.zeros_like(x)
+        for i, (x0, x1, poly) in enumerate(self.pieces):
+            inside = (x >= x0) & ((x < x1) | (i == len(self.pieces) - 1))
+            extra[inside] = poly[derivative](x[inside])
+        return np.vstack([self.modes.shapes(x, derivative), self.scale * extra])
+
+
+def volume_loss(system, points, weights, kappa, rate, dt):
+    """The energy the damping stress T_d = zeta_2 S^2 S' + zeta_3 S'^3 dissipates in a cycle,
+    sum over samples dt * int_V T_d S' dV, with the bending strain S = -(z - z_n) kappa: Gauss
+    in x (``points``, ``weights``) and four Gauss points across each layer (``kappa``, ``rate``:
+    curvature and its rate, shape (N, len(points)))."""
+    g, w = np.polynomial.legendre.leggauss(4)
+    total = 0.0
+    for s in segments(system):
+        on = (points >= s.x0) & (points < s.x1)
+        zn = s.section.neutral_axis
+        for layer in s.section.layers:
+            mat = layer.material
+            half, mid = 0.5 * layer.thickness, 0.5 * (layer.z_bottom + layer.z_top) - zn
+            z = mid + half * g
+            S = -z[None, None, :] * kappa[:, on, None]
+            Sd = -z[None, None, :] * rate[:, on, None]
+            density = (mat.strain_damping_2 * S**2 + mat.rate_damping_3 * Sd**2) * Sd**2
+            total += layer.width * half * np.einsum("tqz,z,q->", density, w, weights[on])
+    return total * dt
+
+
+def cycle_energies(model, balance, x, omega, voltage, samples=64):
+    """(q, v, voltage work, Rayleigh loss) of the balance's orbit over one cycle (J)."""
+    basis = fourier_basis(balance.harmonics, samples)
+    X = balance.coefficients(x)
+    q, v = basis.synthesis @ X, omega * (basis.synthesis @ basis.derivative @ X)
+    u = voltage * basis.cos_tau
+    dt = 2 * np.pi / omega / samples
+    voltage_force = model.force(q, u, v) - model.force(q, 0 * u, v)
+    D = model.damping.toarray() if hasattr(model.damping, "toarray") else np.asarray(model.damping)
+    return q, v, -np.sum(voltage_force * v) * dt, np.einsum("ti,ij,tj->", v, D, v) * dt
+
+
+def test_the_ritz_gap_under_stretching_is_the_missing_patch_edge_shape():
+    """The lossy stretching case of the test above.  Energy per cycle: on the FE orbit (26
+    elements), the 3-mode Ritz orbit and the Ritz orbit with the static voltage deflection as a
+    fourth shape, the voltage's work equals the Rayleigh loss plus the volume integral of
+    T_d S' (S the bending strain, as both models' damping law takes it; eight Gauss points per
+    element against the FE's three, the Ritz tensor C3 not used): the damping of both models is
+    integrated exactly.  The modes alone lie 0.9 % above the FE amplitude; with the static
+    shape, whose curvature jumps at the patch edges as the actuation moment makes it, the same
+    three modes meet the FE to 2e-4 (the gap is the basis's, not the FE's)."""
+    system = with_loss(_clamped_clamped_paper("stretching", "both"))
+    one = ritz_model(reduced_model(system, modes=(0,)), point=X_MID)
+    omega = float(np.sqrt(scipy.linalg.eigh(one.stiffness, one.mass, eigvals_only=True)[0]))
+    voltage, modes = 100.0, (0, 2, 4)
+    fe = fe_stretching_model(system, point=X_MID, elements=26)
+    mesh = fe.fe_model.mesh
+    xi, wg = gauss_rule(8)
+    h = mesh.lengths[:, None]
+    points = (mesh.nodes[:-1, None] + xi * h).ravel()
+    weights = (wg * h).ravel()
+    B = curvature_matrix(xi[None, :], h)
+    dt = 2 * np.pi / omega / 64
+
+    balance, x = newton(fe, omega, voltage)
+    reference = amplitude(balance, x)
+    q, v, work, rayleigh = cycle_energies(fe, balance, x, omega, voltage)
+    on_mesh = [np.einsum("egi,tei->teg", B, fe.fe_model.assembler.gather(r)).reshape(len(r), -1) for r in (q, v)]
+    loss = volume_loss(system, points, weights, *on_mesh, dt)
+    assert loss > 10 * rayleigh
+    assert work == pytest.approx(rayleigh + loss, rel=1e-8)
+
+    shape = static_voltage_shape(system)
+    basis = WithShape(system, max(modes) + 1, shape)
+    gaps = []
+    for idx in (modes, modes + (max(modes) + 1,)):
+        rom = reduced_model(system, modes=idx, modal=basis)
+        model = ritz_model(rom, point=X_MID)
+        balance, x = newton(model, omega, voltage)
+        q, v, work, rayleigh = cycle_energies(model, balance, x, omega, voltage)
+        curvature = basis.shapes(points, 2)[list(idx)]
+        loss = volume_loss(system, points, weights, q @ curvature, v @ curvature, dt)
+        assert work == pytest.approx(rayleigh + loss, rel=1e-8)
+        gaps.append(amplitude(balance, x) / reference - 1)
+    assert gaps[0] > 5e-3 and abs(gaps[1]) < 5e-4
