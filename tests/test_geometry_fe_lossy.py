@@ -80,9 +80,10 @@ def test_lossy_stretching_fe_against_the_lossy_stretching_ritz_model():
     100 V at the first linear natural frequency (95.74 Hz), three harmonics: the FE amplitude at
     mid-span (0.43897 mm) is mesh-converged (13 -> 26 elements: 1e-4, 26 -> 52: 6e-6); the Ritz
     amplitude falls towards it as exact shape functions are added (3.2 %, 1.75 %, 0.50 % above
-    with 1, 3 and 9; 0.52 % with 12: the rate-cubic loss under stretching converges slowly in the
-    Ritz basis).  Neither term is small: without the loss the amplitude is 46 % larger, without
-    the stretching 7 %."""
+    with 1, 3 and 9; 0.52 % with 12: the modes lack the curvature jump of the actuation moment
+    at the patch edges, where the rate-cubic loss sits, and off the phase resonance that error
+    falls only about as 1/n; the next test closes it with the missing shape).  Neither term is
+    small: without the loss the amplitude is 46 % larger, without the stretching 7 %."""
     plain = _clamped_clamped_paper("stretching", "both")
     system = with_loss(plain)
     one = ritz_model(reduced_model(system, modes=(0,)), point=X_MID)
