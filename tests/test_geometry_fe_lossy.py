@@ -11,12 +11,13 @@ from numpy.polynomial import Polynomial
 from test_fem_damping import amplitude, newton
 from test_geometry import _clamped_clamped_paper
 
+from piezobeam.fem import FEModel
 from piezobeam.fem.hermite import curvature_matrix, gauss_rule
 from piezobeam.geometry import material_linear, with_geometry
 from piezobeam.geometry.fe import StretchingTerm, fe_stretching_model
 from piezobeam.geometry.fe_inextensible import InextensibleTerm, fe_inextensible_model
 from piezobeam.mhb.fourier import fourier_basis
-from piezobeam.mhb.models import ritz_model
+from piezobeam.mhb.models import fem_model, ritz_model
 from piezobeam.mhb.models.fem_damping import MaterialDampingTerm
 from piezobeam.modal import exact_modes
 from piezobeam.rom import reduced_model
@@ -204,20 +205,26 @@ def cycle_energies(model, balance, x, omega, voltage, samples=64):
     return q, v, -np.sum(voltage_force * v) * dt, np.einsum("ti,ij,tj->", v, D, v) * dt
 
 
-def test_the_ritz_gap_under_stretching_is_the_missing_patch_edge_shape():
-    """The lossy stretching case of the test above.  Energy per cycle: on the FE orbit (26
-    elements), the 3-mode Ritz orbit and the Ritz orbit with the static voltage deflection as a
-    fourth shape, the voltage's work equals the Rayleigh loss plus the volume integral of
-    T_d S' (S the bending strain, as both models' damping law takes it; eight Gauss points per
-    element against the FE's three, the Ritz tensor C3 not used): the damping of both models is
-    integrated exactly.  The modes alone lie 0.9 % above the FE amplitude; with the static
-    shape, whose curvature jumps at the patch edges as the actuation moment makes it, the same
-    three modes meet the FE to 2e-4 (the gap is the basis's, not the FE's)."""
-    system = with_loss(_clamped_clamped_paper("stretching", "both"))
+@pytest.mark.parametrize("geometry, detuning, side", [("stretching", 1.0, 1), ("linear", 0.98, 1),
+                                                     ("linear", 1.02, -1)])
+def test_the_lossy_ritz_gap_is_the_missing_patch_edge_shape(geometry, detuning, side):
+    """The lossy clamped-clamped case of the test above, 100 V at Omega_0 under stretching and
+    2 % either side of it on the linear beam.  Energy per cycle: on the FE orbit (26 elements),
+    the 3-mode Ritz orbit and the Ritz orbit with the static voltage deflection as a fourth
+    shape, the voltage's work equals the Rayleigh loss plus the volume integral of T_d S' (S the
+    bending strain, as both models' damping law takes it; eight Gauss points per element against
+    the FE's three, the Ritz tensor C3 not used): both models integrate their damping exactly.
+    The modes alone miss the FE amplitude by 0.9 % to 2.6 %, above it when the fundamental lags
+    its forcing by less than 90 degrees and below when by more (the sign of the first-order
+    error of the edge-concentrated zeta_3 loss); with the static shape, whose curvature jumps at
+    the patch edges as the actuation moment makes it, the same three modes meet the FE to 4e-4:
+    the gap is the basis's, not the FE's (docs/geometry.md)."""
+    system = with_loss(_clamped_clamped_paper(geometry, "both"))
     one = ritz_model(reduced_model(system, modes=(0,)), point=X_MID)
-    omega = float(np.sqrt(scipy.linalg.eigh(one.stiffness, one.mass, eigvals_only=True)[0]))
+    omega = detuning * float(np.sqrt(scipy.linalg.eigh(one.stiffness, one.mass, eigvals_only=True)[0]))
     voltage, modes = 100.0, (0, 2, 4)
-    fe = fe_stretching_model(system, point=X_MID, elements=26)
+    fe = (fe_stretching_model(system, point=X_MID, elements=26) if geometry == "stretching"
+          else fem_model(FEModel.from_system(system, elements=26), point=X_MID))
     mesh = fe.fe_model.mesh
     xi, wg = gauss_rule(8)
     h = mesh.lengths[:, None]
@@ -231,19 +238,17 @@ def test_the_ritz_gap_under_stretching_is_the_missing_patch_edge_shape():
     q, v, work, rayleigh = cycle_energies(fe, balance, x, omega, voltage)
     on_mesh = [np.einsum("egi,tei->teg", B, fe.fe_model.assembler.gather(r)).reshape(len(r), -1) for r in (q, v)]
     loss = volume_loss(system, points, weights, *on_mesh, dt)
-    assert loss > 10 * rayleigh
+    assert loss > 3 * rayleigh                         # the non-linear loss dominates
     assert work == pytest.approx(rayleigh + loss, rel=1e-8)
 
-    shape = static_voltage_shape(system)
-    basis = WithShape(system, max(modes) + 1, shape)
+    basis = WithShape(system, max(modes) + 1, static_voltage_shape(system))
     gaps = []
     for idx in (modes, modes + (max(modes) + 1,)):
-        rom = reduced_model(system, modes=idx, modal=basis)
-        model = ritz_model(rom, point=X_MID)
+        model = ritz_model(reduced_model(system, modes=idx, modal=basis), point=X_MID)
         balance, x = newton(model, omega, voltage)
         q, v, work, rayleigh = cycle_energies(model, balance, x, omega, voltage)
         curvature = basis.shapes(points, 2)[list(idx)]
         loss = volume_loss(system, points, weights, q @ curvature, v @ curvature, dt)
         assert work == pytest.approx(rayleigh + loss, rel=1e-8)
         gaps.append(amplitude(balance, x) / reference - 1)
-    assert gaps[0] > 5e-3 and abs(gaps[1]) < 5e-4
+    assert side * gaps[0] > 8e-3 and abs(gaps[1]) < 5e-4
