@@ -153,7 +153,7 @@ def static_voltage_shape(system):
 
 class WithShape:
     """The exact modes of ``system`` and one more shape function after them (``pieces`` as
-    :func:`static_voltage_shape` returns them, scaled to 1 at mid-span): a Ritz basis for
+    :func:`static_voltage_shape` returns them, scaled to a peak of 1): a Ritz basis for
     ``reduced_model(..., modal=)``."""
 
     def __init__(self, system, count, pieces):
@@ -161,7 +161,7 @@ class WithShape:
         self.pieces = pieces
         self.n_rigid = self.modes.n_rigid
         self.omega = np.append(self.modes.omega, self.modes.omega[-1])
-        self.scale = 1.0 / abs(pieces[1][2][0](0.2))
+        self.scale = 1.0 / max(np.abs(w(np.linspace(x0, x1, 33))).max() for x0, x1, (w, _, _) in pieces)
 
     def shapes(self, x, derivative=0):
         x = np.atleast_1d(np.asarray(x, dtype=float))
