@@ -80,7 +80,7 @@ def test_kind_names_are_looked_up_once():
     assert sweep.curve_kind is CURVE_KINDS["sweep"]
     assert sweep.abscissa[1] == "frequency (Hz)" and list(sweep.abscissa[0]) == [15.0, 16.0]
     assert Curve("backbone", [1.0, 2.0], 97.9, [1e-4, 2e-4], 0.37).abscissa[1].startswith("voltage")
-    with pytest.raises(ValueError, match="unknown curve kind 'spectrum'"):
+    with pytest.raises(PiezobeamError, match="kind: unknown curve kind 'spectrum'"):
         Curve("spectrum", 1.0, 15.0, [1e-4], 0.37)
 
 

@@ -69,7 +69,7 @@ def test_predicted_harmonics_agree_with_time_integration_of_a_shifted_layout():
     res = design_experiment(system, ["d31_1"], candidates=[cand], nominal=PLAUSIBLE, harmonics=7)
     score = res.scores[0]
     from piezobeam.identify.design import layout
-    from piezobeam.identify.profile import with_value
+    from piezobeam.identify.parameters import with_value
 
     variant = layout(with_value(with_value(system, "PIC151", "d31_1", PLAUSIBLE["d31_1"]), "PIC151",
                                 "youngs_modulus_1", PLAUSIBLE["youngs_modulus_1"]), cand)

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from piezobeam.errors import PiezobeamError
-from piezobeam.identify import fit, synthesize
+from piezobeam.identify import explain, fit, synthesize
 from piezobeam.identify.coefficients import scale_stiffness
 from piezobeam.system import paper_to_consistent
 
@@ -75,7 +75,7 @@ def test_default_labels_and_residual_panels_per_swept_quantity(system, modal, f1
     names = [c.name for c in curves]
     assert len(set(names)) == 3
     assert names[0] == f"amplitude-mode1-{0.99 * f1:.5g}Hz" and names[2] == "sweep-mode1-20V"
-    fig = fit(system, curves, NL, start={n: TRUTH[n] for n in NL}, modal=modal, starts=1).plot()
+    fig = fit(system, curves, NL, start={n: TRUTH[n] for n in NL}, modal=modal, starts=1).plot_overview()
     residual_axes = fig.axes[3:]
     assert [ax.get_xlabel() for ax in residual_axes] == ["voltage amplitude U0 (V)", "frequency (Hz)"]
     legends = [[t.get_text() for t in ax.get_legend().get_texts()] for ax in residual_axes]
@@ -137,7 +137,7 @@ def test_frequency_calibration(system, modal, f1):
     for name in NL:
         assert fitted.values[name] == pytest.approx(getattr(target, name), rel=1e-6)
     assert "frequency_scale" in fitted.identifiable
-    assert "calibrated (fitted)" in fitted.summary()
+    assert "calibrated (fitted)" in explain(fitted)
     uncalibrated = fit(system, curves, NL, modal=modal, starts=2)
     assert uncalibrated.calibration is None and uncalibrated.cost > 1e3 * fitted.cost
 
@@ -168,7 +168,7 @@ def test_validation_of_the_second_resonance(system, modal, f1):
     assert check.mode == 2 and check.rms_relative_error < 0.05
     ax = check.plot()
     assert ax.get_xlabel().startswith("voltage")
-    fig = result.plot()
+    fig = result.plot_overview()
     assert len(fig.axes) == 3
 
 
@@ -179,7 +179,17 @@ def test_json_and_summary(system, modal, f1):
         assert key in data
     assert set(data["parameters"]["d31_2"]) >= {"value", "stderr"}
     assert isinstance(data["combinations"][0], str) and "acts on" in data["combinations"][0]
-    assert "singular values" in result.summary()
+    assert "singular values" in explain(result)
+    # the result protocol (src/piezobeam/results.py), like scipy's OptimizeResult
+    from piezobeam.results import SolverResult, Status
+
+    assert isinstance(result, SolverResult) and data["status"] == result.status.value
+    assert result.status is (Status.SUCCESS if result.success else Status.NOT_CONVERGED)
+    assert result.counters == {"nfev": result.nfev} and result.nfev > 0
+    assert list(result.x) == [result.parameters[n].value for n in NL + ["alpha"]]
+    assert not result.residuals.flags.writeable and not result.correlation.flags.writeable
+    ax = result.plot()
+    assert ax.get_xlabel() == "voltage amplitude U0 (V)" and len(ax.get_lines()) == 3  # two curves, zero line
 
 
 def test_parameter_names_are_checked(system, modal, f1):

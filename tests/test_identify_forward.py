@@ -194,7 +194,7 @@ def test_robust_losses_give_the_derivative_of_scipys_rho():
     for name, loss in ROBUST_LOSSES.items():
         rho = documented[name]
         expected = (rho(z + h) - rho(np.maximum(z - h, 0.0))) / (z + h - np.maximum(z - h, 0.0))
-        assert np.allclose(loss.weights(r, 0.05), expected, rtol=1e-6), name
-        assert np.array_equal(irls_weights(r, name, 0.05), loss.weights(r, 0.05))
+        assert np.allclose(loss(z), expected, rtol=1e-6), name
+        assert np.array_equal(irls_weights(r, name, 0.05), loss(z))
     with pytest.raises(PiezobeamError, match="unknown loss 'l2'"):
         fit(default_system(), synthesize(default_system(), [10.0, 20.0], 15.0), ["d31_2"], loss="l2")

@@ -13,7 +13,7 @@ from piezobeam.identify.candidates import layout
 from piezobeam.identify.joint import Experiment, fit_experiments
 from piezobeam.identify.manifest import read_manifest
 from piezobeam.identify.observations import HarmonicData, parse_harmonics, read_harmonics
-from piezobeam.identify.profile import with_value
+from piezobeam.identify.parameters import with_value
 from piezobeam.system import Damping, default_system
 
 WEAK = {"youngs_modulus_1": 6.67e13, "d31_1": 2.1e-7}  # weak-field values (docs/identification.md)

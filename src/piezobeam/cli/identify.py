@@ -7,7 +7,7 @@ from pathlib import Path
 import click
 
 from ..errors import PiezobeamError
-from ..identify import LOSSES, PARAMETERS, RESIDUALS, fit, read_measurements
+from ..identify import LOSSES, PARAMETERS, RESIDUALS, explain, fit, read_measurements
 from ..identify.parameters import check_names
 from ..identify.problem import check_points
 from ..system import dumps
@@ -116,7 +116,7 @@ def command(data, manifest, separate, config, names, start_text, material, point
     if write_config is not None:
         _write(write_config, lambda: write_config.write_text(dumps(result.system), encoding="utf-8"))
     if plot_path is not None:
-        _write(plot_path, lambda: result.plot().savefig(plot_path, dpi=150))
+        _write(plot_path, lambda: result.plot_overview().savefig(plot_path, dpi=150))
     if validation_plot is not None and validations:
         _write(validation_plot, lambda: _validation_figure(validations).savefig(validation_plot, dpi=150))
     if as_json:
@@ -126,7 +126,7 @@ def command(data, manifest, separate, config, names, start_text, material, point
         out.update({k: v.to_dict() for k, v in extra.items()})
         emit_json(out)
         return
-    click.echo(result.summary())
+    click.echo(explain(result))
     for v in validations:
         click.echo(f"validation: {v.curve.name} (mode {v.mode}, {len(v.curve)} points): "
                    f"rms relative error {100 * v.rms_relative_error:.2f} %")

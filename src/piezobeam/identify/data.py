@@ -17,6 +17,7 @@ import io
 import math
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -35,14 +36,10 @@ _KIND_ALIASES = {
     "backbone": "backbone", "peak": "backbone", "resonance": "backbone",
     "sweep": "sweep", "frequency": "sweep", "frequency_response": "sweep",
 }
-# quantity -> (SI unit, required)
-_QUANTITIES = {"voltage": "V", "frequency": "Hz", "amplitude": "m", "point": "m"}
-_KIND = {"voltage": "voltage", "frequency": "frequency", "amplitude": "length", "point": "length"}
-# Largest value (SI) a column may hold: beyond it the number is a typing error, and its
-# square or cube would overflow in the fit.
-_LIMITS = {"voltage": 1e7, "frequency": 1e10, "amplitude": 1e3, "point": 1e4}
-# Smallest non-zero value (SI): below it a number underflows in the fit's polynomials.
-_SMALLEST = {"voltage": 1e-12, "frequency": 1e-6, "amplitude": 1e-15, "point": 0.0}
+# column -> (kind of piezobeam.system.units, SI unit, smallest non-zero and largest SI value: below,
+# a number underflows in the fit's polynomials; beyond, it is a typing error and overflows)
+_QUANTITIES = {"voltage": ("voltage", "V", 1e-12, 1e7), "frequency": ("frequency", "Hz", 1e-6, 1e10),
+               "amplitude": ("length", "m", 1e-15, 1e3), "point": ("length", "m", 0.0, 1e4)}
 _TEXT = ("curve", "kind", "mode")
 
 
@@ -53,19 +50,13 @@ class Curve:
     Attributes
     ----------
     kind : {'amplitude', 'backbone', 'sweep'}
-    voltage : ndarray, shape (n,)
-        Voltage amplitude U0, V.
-    frequency_hz : ndarray, shape (n,)
-        Excitation frequency (for ``backbone``: the frequency of the peak), Hz.
-    amplitude : ndarray, shape (n,)
-        Amplitude of the fundamental harmonic of w at ``point``, m.
-    point : ndarray, shape (n,)
-        Measurement point x, m.
+    voltage, frequency_hz, amplitude, point : ndarray, shape (n,)
+        U0 (V); the excitation frequency (for a backbone that of the peak, Hz); the amplitude
+        of the fundamental harmonic of w (m) at the point x (m).
     mode : int or None
-        1-based mode the curve belongs to; None: the mode nearest in frequency.
-    label : str
-    source : str
-        File name (or ``<synthetic>``).
+        1-based mode of the curve; None: the mode nearest in frequency.
+    label, source : str
+        A label; the file name (or ``<synthetic>``).
     lines : ndarray of int, shape (n,)
         Line of each row in ``source``.
     """
@@ -78,13 +69,11 @@ class Curve:
     mode: int | None = None
     label: str = ""
     source: str = "<synthetic>"
-    lines: np.ndarray | None = None
+    lines: Any = None
 
     def __post_init__(self):
-        kind = curve_kind(self.kind)
-        if kind is None:
-            raise ValueError(f"unknown curve kind {self.kind!r}; expected one of {', '.join(KINDS)}")
-        object.__setattr__(self, "_curve_kind", kind)
+        if curve_kind(self.kind) is None:
+            raise PiezobeamError(f"kind: unknown curve kind {self.kind!r}; expected one of {', '.join(KINDS)}")
         n = np.size(self.amplitude)
         for name in ("voltage", "frequency_hz", "amplitude", "point"):
             value = np.broadcast_to(np.asarray(getattr(self, name), dtype=float), (n,)).copy()
@@ -104,12 +93,12 @@ class Curve:
     @property
     def curve_kind(self) -> CurveKind:
         """The :class:`~piezobeam.identify.kinds.CurveKind` named by ``kind``."""
-        return self._curve_kind
+        return CURVE_KINDS[self.kind]
 
     @property
     def abscissa(self) -> tuple[np.ndarray, str]:
         """The swept quantity and its axis label (frequency for a sweep, else voltage)."""
-        return self._curve_kind.abscissa(self)
+        return self.curve_kind.abscissa(self)
 
     @property
     def name(self) -> str:
@@ -125,29 +114,14 @@ class Curve:
                 "mode": [self.mode] * len(self), "voltage_V": self.voltage,
                 "frequency_Hz": self.frequency_hz, "amplitude_m": self.amplitude, "point_m": self.point}
 
-    def with_amplitude(self, amplitude) -> "Curve":
+    def with_amplitude(self, amplitude) -> Curve:
         """The same curve with other amplitudes (m)."""
         return replace(self, amplitude=np.asarray(amplitude, dtype=float))
 
 
 def read_measurements(*paths, point: float | None = None) -> tuple[Curve, ...]:
-    """Read one or more measurement files.
-
-    Parameters
-    ----------
-    *paths : str or Path
-    point : float, optional
-        Measurement point x, m, for files without a ``point_*`` column.
-
-    Returns
-    -------
-    tuple of Curve
-        The curves of every file, in file order.
-
-    Raises
-    ------
-    DataError
-        Naming the file and line of the first problem.
+    """The curves of one or more measurement files, in file order (``point``, m: for files
+    without a ``point_*`` column); DataError naming the file and line of the first problem.
     """
     if not paths:
         raise DataError("no measurement files given")
@@ -194,7 +168,7 @@ def _header(names, source, line, point) -> dict[str, _Column]:
         elif quantity in _QUANTITIES:
             if not unit:
                 raise DataError(f"{source}:{line}: column {name!r} needs a unit, e.g. "
-                                f"{quantity}_{'mm' if _QUANTITIES[quantity] == 'm' else _QUANTITIES[quantity]}")
+                                f"{quantity}_{'mm' if _QUANTITIES[quantity][1] == 'm' else _QUANTITIES[quantity][1]}")
             factor = _unit_factor(unit, quantity, name, source, line)
         else:
             continue  # extra columns (notes, phase ...) are ignored
@@ -211,32 +185,16 @@ def _header(names, source, line, point) -> dict[str, _Column]:
 
 
 def unit_factor(unit: str, quantity: str) -> float:
-    """The factor converting ``unit`` to the SI unit of a quantity column.
-
-    Parameters
-    ----------
-    unit : str
-        As in a column name (``mm``, ``um``, ``kHz``, ``rpm``, ``rad/s`` ...), read by
-        :func:`piezobeam.system.units.unit_factor`: an angular frequency unit is converted
-        to Hz (``rad/s`` divided by 2 pi).
-    quantity : {'voltage', 'frequency', 'amplitude', 'point'}
-
-    Returns
-    -------
-    float
-        Value in SI = value in ``unit`` times this factor.
-
-    Raises
-    ------
-    PiezobeamError
-        For an unknown unit or one of another dimension (the message names neither file
-        nor line; :func:`read_csv` adds them).
+    """The factor to SI of ``unit`` (``mm``, ``kHz``, ``rad/s`` ... as in a column name, read by
+    :func:`piezobeam.system.units.unit_factor`; rad/s becomes Hz) for a ``quantity`` column
+    (voltage, frequency, amplitude, point); PiezobeamError for an unknown unit or one of
+    another dimension (:func:`read_csv` adds the file and line).
     """
     from ..system import units
 
-    target = _QUANTITIES[quantity]
+    kind, target = _QUANTITIES[quantity][:2]
     try:
-        return units.unit_factor(unit, _KIND[quantity])
+        return units.unit_factor(unit, kind)
     except units.DimensionError:
         raise PiezobeamError(f"unit {unit!r} cannot express {quantity} "
                              f"(expected something convertible to {target})") from None
@@ -285,12 +243,13 @@ def _number(text, quantity, col, source, line) -> float:
     if quantity == "frequency" and value == 0:
         raise DataError(f"{source}:{line}: frequency: must be positive, got {text}")
     si = value * col.factor
-    if si > _LIMITS[quantity]:
+    _, unit, smallest, largest = _QUANTITIES[quantity]
+    if si > largest:
         raise DataError(f"{source}:{line}: {quantity}: {text} is beyond any measurement "
-                        f"(more than {_LIMITS[quantity]:g} {_QUANTITIES[quantity]})")
-    if 0 < si < _SMALLEST[quantity]:
+                        f"(more than {largest:g} {unit})")
+    if 0 < si < smallest:
         raise DataError(f"{source}:{line}: {quantity}: {text} is below any measurement "
-                        f"(0 or at least {_SMALLEST[quantity]:g} {_QUANTITIES[quantity]})")
+                        f"(0 or at least {smallest:g} {unit})")
     return si
 
 
@@ -319,7 +278,7 @@ def _kind(text, source, line) -> str:
 def _curves(table, columns, source, point) -> tuple[Curve, ...]:
     groups: dict[tuple, list] = {}
     for row in table:
-        key = (row.get("curve", ""), row.get("kind", ""), row.get("mode"))
+        key: tuple = (row.get("curve", ""), row.get("kind", ""), row.get("mode"))
         if "curve" in row:
             key = (row["curve"],)
         groups.setdefault(key, []).append(row)
@@ -355,22 +314,9 @@ def _infer_kind(voltage, frequency, source, line) -> str:
 
 def write_csv(path, curves, amplitude_unit: str = "mm", point_unit: str = "mm",
               comment: str | None = None) -> str:
-    """Write curves to a measurement file that :func:`read_csv` reads back.
-
-    Parameters
-    ----------
-    path : str, Path or None
-        Destination; None only returns the text.
-    curves : Curve or sequence of Curve
-    amplitude_unit, point_unit : str
-        Length units of the amplitude and point columns.
-    comment : str, optional
-        Written as ``#`` comment lines above the header.
-
-    Returns
-    -------
-    str
-        The CSV text.
+    """Write curves to a measurement file that :func:`read_csv` reads back, amplitude and point
+    in the given length units, ``comment`` as ``#`` lines above the header; returns the text
+    (``path`` None: only returns it).
     """
     if isinstance(curves, Curve):
         curves = (curves,)

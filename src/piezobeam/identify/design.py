@@ -39,10 +39,10 @@ from ..errors import PiezobeamError, SolverError
 from ..system import PiezoBeam
 from .candidates import RECORDS, Candidate, default_candidates, layout, read_candidates
 from .coefficients import CoefficientTemplates
-from .parameters import UNITS, ParameterSpace, check_names
+from .observations import readonly as _ro
+from .parameters import UNITS, ParameterSpace, check_names, with_value
 from .problem import fitted_material_name
 from .statistics import central_jacobian, pseudo_covariance, subspaces
-from .observations import readonly as _ro
 
 __all__ = ["balanced_scales", "Candidate", "CandidateScore", "DesignResult", "design_experiment", "default_candidates",
            "read_candidates", "RECORDS", "layout"]
@@ -277,8 +277,6 @@ def design_experiment(system: PiezoBeam, names, *, candidates=None, noise: float
 
 def _at_nominal(system, material, nominal):
     """The system with the ``nominal`` values; names and numbers checked."""
-    from .profile import with_value
-
     for name, value in (nominal or {}).items():
         check_names([name])
         try:
@@ -338,9 +336,9 @@ def _score(system, material, names, cand, noise, floor, H, rtol, counter) -> Can
     stderr, relative, nominal = {}, {}, {}
     for i, n in enumerate(space.names):
         value = float(space.start[i])
-        err = float(np.sqrt(max(cov[i, i], 0.0)) * space.scale[i]) if data.determined[i] else np.inf
+        se = float(np.sqrt(max(cov[i, i], 0.0)) * space.scale[i]) if data.determined[i] else np.inf
         ref = abs(value) if value != 0 else float(space.scale[i])
-        stderr[n], relative[n], nominal[n] = err, err / ref, value
+        stderr[n], relative[n], nominal[n] = se, se / ref, value
     return CandidateScore(cand, MappingProxyType(stderr), MappingProxyType(relative),
                           MappingProxyType(nominal), int(y0.size), _ro(data.singular_values), data.rank,
                           f_nat, float(strain), _ro(y0))

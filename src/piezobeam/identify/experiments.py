@@ -29,6 +29,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from types import MappingProxyType
+from typing import Any
 
 import numpy as np
 
@@ -116,7 +117,7 @@ class Experiment:
     system: PiezoBeam
     data: HarmonicData | None
     model: str = "ritz"
-    modes: tuple = (1,)
+    modes: Any = (1,)  # n or 1-based mode numbers; a tuple of them after construction
     harmonics: int = 3
     record: tuple | None = None
     material: str | None = None
@@ -163,7 +164,7 @@ class Experiment:
     @property
     def observed(self) -> tuple:
         """What is fitted: the records of the table, then the sweep scalars."""
-        return tuple(self.record) + tuple(dict.fromkeys(n for s in self.sweeps for n in s.measured))
+        return tuple(self.record or ()) + tuple(dict.fromkeys(n for s in self.sweeps for n in s.measured))
 
 
 class _Setup:
@@ -199,12 +200,12 @@ class _Setup:
 
         system = _system_at(self.space, values)
         d = self.exp.data
-        out = [None] * (0 if d is None else len(d))
+        out: list = [None] * (0 if d is None else len(d))
         for x in self.points:
             bal = Balance(self.exp.forward.model(system, self.modes0, float(x), self.modal), self.exp.harmonics)
-            for i in np.flatnonzero(d.point == x):
+            for i in np.flatnonzero(d.point == x):  # type: ignore[union-attr]  # points are d's
                 state = self._state(bal, i)
-                out[i] = _row_residuals(d, i, self.exp.record, None if state is None else
+                out[i] = _row_residuals(d, i, self.exp.record, None if state is None else  # type: ignore[arg-type]
                                         bal.output_coefficients(state))
         for sweep in self.exp.sweeps:
             model = self.exp.forward.model(system, self.modes0, sweep.point, self.modal)

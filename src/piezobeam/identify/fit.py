@@ -1,43 +1,34 @@
-"""Least-squares identification of the non-linear parameters (paper section 5).
+"""Least-squares identification of the non-linear parameters (paper section 5; the steps in
+docs/identification.md section 4).
 
-Procedure (docs/identification.md):
-
-1. Structural pre-selection: the Jacobian of the single-mode coefficients at a generic
-   point tells which of the requested parameters can move the model independently; a
-   largest independent subset is kept free (by a fixed priority: frequency scale, E_c^(2),
-   d31^(2), alpha, beta, d31^(1), E_c^(1)), the rest are held at their starts.
-2. Multistart: ``scipy.optimize.least_squares`` (trust-region reflective, bounds, optional
-   robust loss, Jacobian by implicit differentiation of the balance) from the start and from
-   the ``starts - 1`` best (by cost) of ``8 starts`` points spread log-uniformly 1.5 decades
-   either side of it (signs of the material parameters flipped at random too).
-3. Identifiability at the best solution from the data Jacobian of *all* requested
-   parameters; if it has lower rank than the free set, the fit is repeated with a smaller
-   free set.
-4. Statistics on the final solution (:mod:`piezobeam.identify.statistics`).
+1. A largest subset of the requested parameters that moves the single-mode coefficients
+   independently (:meth:`Problem.structural_rows`, by :data:`PRIORITY`) is fitted, the rest
+   held at their starts.
+2. ``least_squares`` (:func:`.core.solve`; Jacobian by implicit differentiation of the
+   balance) from the start and the ``starts - 1`` best by cost of ``SCREEN x starts`` spread
+   points (:func:`.parameters.start_points`).
+3. If the data Jacobian of all requested parameters has lower rank than the fitted set, the
+   fit is repeated on a smaller one; then the statistics (:mod:`.summarise`).
 """
 
 from __future__ import annotations
 
 import numpy as np
-from scipy.optimize import least_squares
-from scipy.stats import qmc
 
 from ..errors import PiezobeamError
-from .coefficients import MATERIAL_PARAMETERS, scale_stiffness
-from .goodness import parameter_verdict
-from .parameters import FREQUENCY_SCALE, PRIORITY, UNITS, ParameterSpace, check_names
+from .coefficients import scale_stiffness
+from .core import best_of, solve
+from .parameters import FREQUENCY_SCALE, PRIORITY, UNITS, ParameterSpace, check_names, start_points
 from .problem import Problem
-from .result import Calibration, Estimate, FitResult
-from .statistics import (NO_EFFECT, ROBUST_LOSSES, RobustLoss, central_jacobian, independent_set,
-                         robust_loss, subspaces)
+from .result import FitResult
+from .statistics import NO_EFFECT, ROBUST_LOSSES, check_loss, independent_set, subspaces
+from .summarise import summarise
 
-__all__ = ["fit", "LOSSES", "structural_rows", "full_vector", "start_points", "estimates",
-           "calibration"]
+__all__ = ["fit", "LOSSES", "full_vector"]
 
 LOSSES = tuple(ROBUST_LOSSES)
 _STRUCTURAL_RTOL = 1e-8
 SCREEN = 16  # spread points evaluated per starting point kept
-SPREAD = 1.5  # decades either side of the start
 
 
 def fit(system, curves, parameters=("youngs_modulus_2", "d31_2"), *, material=None, start=None,
@@ -54,47 +45,34 @@ def fit(system, curves, parameters=("youngs_modulus_2", "d31_2"), *, material=No
     curves : Curve or sequence of Curve
         Measurements (:func:`read_measurements`, :func:`synthesize`).
     parameters : sequence of str or str
-        Any of ``youngs_modulus_1, youngs_modulus_2, d31_1, d31_2, alpha, beta``
-        (a comma-separated string is accepted).
+        Some of :data:`PARAMETERS` (a comma-separated string is accepted).
     material : str, optional
-        Material whose parameters are fitted; default the only piezoelectric one.
-    start : dict, optional
-        Starting values overriding the system's, SI.
-    bounds : dict, optional
-        name -> (lower, upper), SI; default alpha, beta >= 0, the others free.
-    loss : {'linear', 'soft_l1', 'huber', 'cauchy', 'arctan'}
-        scipy's robust losses, with ``f_scale`` the inlier residual scale.
+        Default the only piezoelectric one.
+    start, bounds : dict, optional
+        name -> starting value, name -> (lower, upper), SI; default the system's values,
+        alpha, beta >= 0.
+    loss, f_scale : str, float
+        scipy's robust loss (:data:`LOSSES`) and its inlier residual scale.
     residuals : {'relative', 'absolute'}
-        See :mod:`piezobeam.identify.problem`; relative by default.
-    starts : int
-        Number of starting points (the start itself and starts - 1 spread points).
-    seed : int
-        Seed of the spread.
+        See :mod:`piezobeam.identify.problem`.
+    starts, seed : int
+        Starting points (the start and ``starts - 1`` spread points) and the seed of the spread.
     calibrate_frequency : bool
         Also fit a frequency scale s (stiffness x s^2).
     natural_frequency_hz : float, optional
-        Set s so that the calibrated mode has this natural frequency.
-    calibration_mode : int, optional
-        1-based mode calibrated; default the mode of the first curve.
-    modal : ModalResult, optional
-        Precomputed modes of ``system``.
-    solver : callable, optional
-        Steady-state solver (see :class:`~piezobeam.identify.forward.ForwardModel`).
-    rtol : float
-        Rank tolerance: singular values above rtol * s_1 count.
-    tolerance : float
-        ftol = xtol = gtol of least_squares.
+        Set s so that mode ``calibration_mode`` (1-based; default the first curve's) has it.
+    modal, solver : optional
+        Precomputed modes of ``system``; a steady-state solver (:class:`.forward.ForwardModel`).
+    rtol, tolerance : float
+        Rank tolerance (singular values above rtol s_1 count); ftol = xtol = gtol.
     max_nfev : int, optional
         Residual evaluations per least-squares run; default 50 + 25 p.
     progress : callable, optional
         Called once per finished starting point.
     noise : float, optional
-        Standard deviation of the measurement error of one residual, if known: relative
-        (0.01 = 1 %, as :func:`synthesize`'s ``noise``) for ``residuals='relative'``, a
-        fraction of the largest measured amplitude for ``'absolute'``.  Given, the
-        covariance uses it and the fit is checked by a chi-square test; otherwise the
-        noise is estimated from the residuals and checked against the scatter of
-        neighbouring points (:mod:`piezobeam.identify.goodness`).
+        Standard deviation of one residual if known (relative, 0.01 = 1 %, or a fraction of
+        the largest amplitude for absolute residuals): the covariance uses it and a
+        chi-square test checks the fit; else it is estimated (:mod:`.goodness`).
 
     Returns
     -------
@@ -113,17 +91,14 @@ def fit(system, curves, parameters=("youngs_modulus_2", "d31_2"), *, material=No
     ...         for i, f in enumerate((15.42, 15.73))]
     >>> result = fit(system, data, ["youngs_modulus_2", "d31_2"],
     ...              start={"youngs_modulus_2": -1e19, "d31_2": -0.005})
-    >>> result.identifiable
-    ('youngs_modulus_2', 'd31_2')
+    >>> result.success, result.identifiable
+    (True, ('youngs_modulus_2', 'd31_2'))
     >>> e2 = result.parameters["youngs_modulus_2"]   # true value -1.4e18 Pa
     >>> bool(abs(e2.value + 1.4e18) < 3 * e2.stderr)
     True
     """
     names = check_names(parameters)
-    try:
-        robust = robust_loss(loss)
-    except ValueError:
-        raise PiezobeamError(f"unknown loss {loss!r}; expected one of {', '.join(LOSSES)}") from None
+    robust = check_loss(loss)
     if calibrate_frequency and natural_frequency_hz is not None:
         raise PiezobeamError("give either calibrate_frequency or natural_frequency_hz, not both")
     f_scale = _positive(f_scale, "f_scale", "the inlier residual scale of the loss")
@@ -200,7 +175,7 @@ def _check_start_in_bounds(space: ParameterSpace) -> None:
 class _Run:
     """One fit: counts evaluations and carries the pieces between the steps."""
 
-    def __init__(self, problem: Problem, space: ParameterSpace, loss: RobustLoss, f_scale, tolerance,
+    def __init__(self, problem: Problem, space: ParameterSpace, loss: str, f_scale, tolerance,
                  max_nfev, noise=None):
         self.problem, self.space, self.noise = problem, space, noise
         self.loss, self.f_scale, self.tol, self.max_nfev = loss, float(f_scale), tolerance, max_nfev
@@ -221,29 +196,22 @@ class _Run:
         return jac
 
     def solve(self, space, x0):
-        lo, hi = space.x_bounds
-        x0 = np.clip(x0, lo, hi)
-        max_nfev = self.max_nfev or 50 + 25 * x0.size
-        return least_squares(self.residual_function(space), x0, jac=self.jacobian_function(space),
-                             bounds=(lo, hi), loss=self.loss.name, f_scale=self.f_scale, method="trf",
-                             x_scale=1.0, ftol=self.tol, xtol=self.tol, gtol=self.tol,
-                             max_nfev=max_nfev)
+        return solve(self.residual_function(space), self.jacobian_function(space), x0, space.x_bounds,
+                     loss=self.loss, f_scale=self.f_scale, tolerance=self.tol,
+                     max_nfev=self.max_nfev or 50 + 25 * len(x0))
 
     def screen(self, space, x0, starts: int, seed: int) -> list[np.ndarray]:
         """The start and the best ``starts - 1`` of SCREEN x starts spread points, by cost."""
         if starts <= 1:
             return [x0]
-        candidates = start_points(space, x0, SCREEN * starts, seed)[1:]
+        candidates = start_points(space.names, x0, space.x_bounds, SCREEN * starts, seed)[1:]
         fun = self.residual_function(space)
         costs = [float(np.sum(fun(x) ** 2)) for x in candidates]
         order = np.argsort(costs, kind="stable")[: starts - 1]
         return [x0] + [candidates[i] for i in order]
 
     def balance(self):
-        """Rescale parameters whose unit change moves the residuals far more or less than others.
-
-        Target: |J_i| ~ sqrt(n) at the start; columns without effect are left alone.
-        """
+        """Rescale parameters whose unit moves the residuals far more or less than |J_i| ~ sqrt(n)."""
         space = self.space
         J = self.jacobian_function(space)(space.x0)
         target = np.sqrt(J.shape[0])
@@ -254,24 +222,20 @@ class _Run:
             self.space = space.rescaled(np.where(off, target / np.where(off, norms, 1.0), 1.0))
 
     def execute(self, starts, seed, rtol, cal_mode, progress, calibrated) -> FitResult:
-        from .summarise import summarise
-
         self.balance()
         space = self.space
-        rows, _ = structural_rows(self.problem, space, space.x0)
+        rows, _ = self.problem.structural_rows(space, space.x0)
         free = independent_set(rows, list(space.names), PRIORITY, _STRUCTURAL_RTOL)
         sub, results = self.multistart(space.subspace(free, space.x0)[0], starts, seed, progress)
-        best = min(results, key=lambda r: r.cost if np.isfinite(r.cost) else np.inf)
+        best = best_of(results)
         others = [(full_vector(space, sub, r.x), float(r.cost)) for r in results if r is not best]
         final_sub, final, x_full = self.reduce(sub, best, rtol)
         return summarise(self, final_sub, final, x_full, rtol, cal_mode, calibrated,
                          tuple(float(r.cost) for r in results), others)
 
     def multistart(self, sub, starts, seed, progress):
-        """Least squares from the start and the screened spread points.
-
-        Returns the space actually fitted (all parameters freed if a held start left a free
-        parameter at a bound) and the results.
+        """Least squares from the start and the screened spread points; all parameters freed when a
+        held start leaves a free one at a bound.  Returns the space fitted and the runs.
         """
         first = self.solve(sub, sub.x0)
         if len(sub.names) < len(self.space.names) and _at_bound(sub, first.x):
@@ -287,9 +251,8 @@ class _Run:
         return sub, results
 
     def reduce(self, sub, best, rtol):
-        """Refit with a smaller free set if the data Jacobian has lower rank than ``sub``.
-
-        Returns (space, result, x in the space of every requested parameter).
+        """Refit on a smaller free set if the data Jacobian has lower rank than ``sub``; returns the
+        space, the run and x in the space of every requested parameter.
         """
         space = self.space
         x_full = full_vector(space, sub, best.x)
@@ -297,7 +260,7 @@ class _Run:
         data = subspaces(J, rtol)
         if data.rank >= len(sub.names):
             return sub, best, x_full
-        structural = subspaces(structural_rows(self.problem, space, x_full)[0], _STRUCTURAL_RTOL)
+        structural = subspaces(self.problem.structural_rows(space, x_full)[0], _STRUCTURAL_RTOL)
         determined = data.determined & structural.determined
         keep = independent_set(J, list(space.names), PRIORITY, rtol,
                                required=[n for n, d in zip(space.names, determined) if d])
@@ -312,107 +275,9 @@ def _at_bound(space, x) -> bool:
     return bool(np.any((x - lo <= tol) | (hi - x <= tol)))
 
 
-def structural_rows(problem: Problem, space: ParameterSpace, x, generic: bool = True):
-    """Row-normalised Jacobian of the single-mode coefficients at a generic point near x.
-
-    With ``generic`` False, at x itself.
-
-    Returns
-    -------
-    rows : ndarray, shape (m, p)
-        d(coefficient)/dx divided by the row norm; rows that vanish are dropped.
-    labels : list of (str, int)
-        (coefficient, 1-based mode) of each row.
-    """
-    lo, hi = space.x_bounds
-    x = np.asarray(x, float)
-    point = np.where(np.abs(x) < 1e-3, np.where(x < 0, -0.7, 0.7), x) if generic else x
-    point = np.clip(point, lo, hi)
-    modes = problem.templates.modes
-    used = problem.forward.coefficients_used
-
-    def vector(xx):
-        co = problem.coefficient_values(*space.model_inputs(space.values(xx)))
-        return np.stack([co[c] for c in used], axis=-1).ravel()  # mode-major, as labels
-
-    J = central_jacobian(vector, point, lo, hi, step=1e-6)
-    labels = [(c, k + 1) for k in modes for c in used]
-    norm = np.linalg.norm(J, axis=1)
-    keep = norm > 0
-    return J[keep] / norm[keep, None], [l for l, k in zip(labels, keep) if k]
-
-
 def full_vector(space: ParameterSpace, sub: ParameterSpace, x_sub) -> np.ndarray:
     """x of ``space`` from the x of its subspace ``sub`` (held entries at their held values)."""
     values = {**sub.frozen, **dict(zip(sub.names, np.asarray(x_sub) * sub.scale))}
     return np.array([values.get(n, v0) for n, v0 in zip(space.names, space.start)]) / space.scale
 
 
-def start_points(space: ParameterSpace, x0, count: int, seed: int) -> list[np.ndarray]:
-    """The start and ``count - 1`` points spread log-uniformly SPREAD decades either side of it.
-
-    Halton points (scrambled, ``seed``); material parameters change sign with probability 1/4,
-    a frequency scale is spread by +-5 %.
-    """
-    x0 = np.asarray(x0, float)
-    points = [x0]
-    if count <= 1 or x0.size == 0:
-        return points
-    p = x0.size
-    u = qmc.Halton(d=2 * p, scramble=True, seed=seed).random(count - 1)
-    lo, hi = space.x_bounds
-    for row in u:
-        x = np.empty(p)
-        for i, name in enumerate(space.names):
-            if name == FREQUENCY_SCALE:
-                x[i] = x0[i] * (1.0 + 0.05 * (2 * row[i] - 1))
-                continue
-            magnitude = (abs(x0[i]) or 1.0) * 10.0 ** (SPREAD * (2 * row[i] - 1))
-            sign = np.sign(x0[i]) or 1.0
-            if name in MATERIAL_PARAMETERS and row[p + i] > 0.75:
-                sign = -sign
-            x[i] = sign * magnitude
-        points.append(np.clip(x, lo, hi))
-    return points
-
-
-def estimates(space, values, material, stderr_x, determined, fitted, quantile=None,
-              consistent=None) -> dict:
-    """Estimate objects for every name of ``space``, with their verdicts.
-
-    Parameters
-    ----------
-    determined : ndarray of bool, shape (p,)
-        Determined individually by the data and the structure (rank analysis).
-    quantile : float or None
-        q of the 95 % interval (:func:`~piezobeam.identify.goodness.interval_quantile`).
-    consistent : bool or None
-        Verdict of the goodness-of-fit tests.
-    """
-    out = {}
-    for i, n in enumerate(space.names):
-        if n in MATERIAL_PARAMETERS:
-            value = float(getattr(material, n))
-        else:
-            value = float(values[n])
-        err = stderr_x[i] * space.scale[i] if determined[i] and np.isfinite(stderr_x[i]) else None
-        if determined[i]:
-            verdict = parameter_verdict(value, err, quantile, consistent, UNITS[n])
-            identified, interval, reason = verdict.identified, verdict.interval, verdict.reason
-        else:
-            identified, interval = False, None
-            reason = ("the data determine it only in a combination with others" if fitted[i] else
-                      "held at its start (the data do not determine it)")
-        out[n] = Estimate(n, value, err, float(space.start[i]), UNITS[n], identified, bool(fitted[i]),
-                          bool(determined[i]), interval, reason)
-    return out
-
-
-def calibration(problem: Problem, cal_mode, s_fit, stderr_s, calibrated) -> Calibration | None:
-    """The Calibration record, or None when the frequency was not calibrated."""
-    if not calibrated and problem.frequency_scale == 1.0:
-        return None
-    f0 = problem.natural_frequency(cal_mode) / problem.frequency_scale / (2 * np.pi)
-    total = problem.frequency_scale * s_fit
-    err = None if stderr_s is None else stderr_s * problem.frequency_scale * f0
-    return Calibration(cal_mode + 1, f0, f0 * total, total, bool(calibrated), err)

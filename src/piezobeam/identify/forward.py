@@ -1,37 +1,21 @@
 """The forward model: measured curves predicted by the single-mode harmonic balance.
 
-For every curve one mode k is used (the curve's ``mode``, else the mode whose natural
-frequency is nearest the curve's frequencies), with the single-mode equation (26) and the
-single-harmonic balance of section 4.3.  The amplitude at a point x is |Phi_k(x)| A.
-
-Branch matching.  Where the balance has several steady states, a measured amplitude is
-compared with the *nearest stable branch* (nearest of all branches if none is reported
-stable).  A measured steady state is stable by definition, and a file does not record the
-sweep history (up or down, dwell times), so continuation along increasing voltage would
-have to guess it and would make the residual jump whenever a fold of the model crosses a
-data point; the nearest stable branch needs no history, lets one file hold both sweep
-directions, and coincides with continuation whenever the data lie on the continued branch.
-Its residual is continuous except where two branches are equidistant.
-
-Backbone curves (peak amplitude against voltage) are predicted by the top of the
-frequency response: where both balance equations hold and dA/dOmega = 0,
-
-    kappa + 3/4 eps1 X = d^2 P^2 / (2 m Q^2),    P = f + 3/4 g X,   Q = f + 1/4 g X,
-
-which with eq. (31) leaves the quartic in X = A^2 (docs/identification.md)
-
-    d^2 X Q^2 (c + 3/4 eps1 X) / m - d^4 X P^2 / (4 m^2) - U0^2 Q^4 = 0;
-
-its admissible root nearest the linear resonance is the peak (softening adds a
-stationary point far below resonance, where c + 3/4 eps1 X -> 0) and Omega^2 = (c + 3/4 eps1 X - d^2 P^2/(2 m Q^2)) / m
-its frequency (the same condition as :func:`piezobeam.hb.backbone`).
+Each curve uses one mode k (its ``mode``, else the natural frequency nearest its
+frequencies) with eq. (26) and the balance of section 4.3; the amplitude at x is
+|Phi_k(x)| A.  Where the balance has several steady states, a measured amplitude is compared
+with the *nearest stable branch*: a file records no sweep history, and the nearest stable
+branch needs none, lets one file hold both sweep directions and coincides with continuation
+whenever the data lie on the continued branch (docs/identification.md section 3).  A
+backbone point is the reachable peak (:func:`piezobeam.hb.path.reachable_peak`): at a top of
+the response, X = A^2 solves the quartic of :func:`piezobeam.hb.folds.top_function`.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from types import MappingProxyType, SimpleNamespace
-from typing import TYPE_CHECKING, Callable, Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -52,19 +36,8 @@ Solver = Callable[[SingleModeOscillator, np.ndarray, np.ndarray], tuple]
 
 
 def harmonic_balance_solver(coefficients: SingleModeOscillator, omega, voltage):
-    """All single-harmonic steady states from :func:`piezobeam.hb.harmonic_balance`.
-
-    Parameters
-    ----------
-    coefficients : SingleModeOscillator
-    omega, voltage : ndarray, shape (n,)
-        Omega (rad/s) and U0 (V).
-
-    Returns
-    -------
-    amplitude : ndarray, shape (n, B)
-        A of every branch (units of p), ascending, NaN-padded.
-    stable : ndarray of bool, shape (n, B)
+    """(A (n, B) of every branch, ascending and NaN-padded; stable (n, B)) of
+    :func:`piezobeam.hb.harmonic_balance` at Omega (rad/s) and U0 (V), shape (n,) each.
     """
     from ..hb import harmonic_balance
 
@@ -73,22 +46,8 @@ def harmonic_balance_solver(coefficients: SingleModeOscillator, omega, voltage):
 
 
 def peak_response(coefficients: SingleModeOscillator, voltage):
-    """Peak amplitude of the frequency response and its frequency (module docstring).
-
-    The top of :func:`piezobeam.hb.peaks.resonance_top`.
-
-    Parameters
-    ----------
-    coefficients : SingleModeOscillator
-    voltage : array_like, shape (n,)
-        U0, V.
-
-    Returns
-    -------
-    amplitude : ndarray, shape (n,)
-        Peak A, units of p (NaN where the response has no top, e.g. a runaway branch).
-    omega : ndarray, shape (n,)
-        Omega at the peak, rad/s.
+    """(peak A, Omega at the peak) of the frequency response, shape (n,) each:
+    :func:`piezobeam.hb.peaks.resonance_top` (NaN where there is no top, e.g. a runaway).
     """
     return resonance_top(coefficients, voltage)
 
@@ -99,15 +58,16 @@ def _coefficients(c, d, eps1, g, m, f, mu2=0.0, mu3=0.0):
 
 
 def balance_function(X, c, d, eps1, g, m, f, omega, voltage, mu2=0.0, mu3=0.0):
-    """G = X (K^2 Q^2 + D^2 P^2) - P^2 Q^2 of eq. (31); zero on a steady state
-    (:func:`piezobeam.hb.balance.curve_function` at w = Omega^2; D includes the
-    non-linear damping mu2, mu3)."""
+    """G = X (K^2 Q^2 + D^2 P^2) - P^2 Q^2 of eq. (31), zero on a steady state
+    (:func:`piezobeam.hb.balance.curve_function`; D includes the non-linear damping).
+    """
     return curve_function(_coefficients(c, d, eps1, g, m, f, mu2, mu3), voltage, X, omega**2)
 
 
 def peak_function(X, c, d, eps1, g, m, f, omega, voltage, mu2=0.0, mu3=0.0):
-    """The quartic of the resonance peak (module docstring, :func:`piezobeam.hb.folds.top_quartic`);
-    ``omega`` is unused, and so are mu2, mu3 (a peak is refused with non-linear damping)."""
+    """The quartic of the resonance peak (:func:`piezobeam.hb.folds.top_function`); ``omega``,
+    mu2, mu3 unused.
+    """
     return top_function(_coefficients(c, d, eps1, g, m, f), voltage, X)
 
 
@@ -116,21 +76,8 @@ EQUATIONS = MappingProxyType({"balance": balance_function, "peak": peak_function
 
 
 def root_sensitivity(equation, k: SingleModeOscillator, X, omega, voltage) -> np.ndarray:
-    """dX/d(d, c, eps1, g, mu2, mu3) of a root X of the balance or the peak equation.
-
-    Implicit differentiation, -dF/dtheta / dF/dX, with the partial derivatives by complex
-    steps (exact to rounding).
-
-    Parameters
-    ----------
-    equation : {'balance', 'peak'} or callable
-        A name of :data:`EQUATIONS` or the equation itself.
-    k : SingleModeOscillator
-    X, omega, voltage : ndarray, shape (n,)
-
-    Returns
-    -------
-    ndarray, shape (n, 6)
+    """dX/d(d, c, eps1, g, mu2, mu3) (n, 6) of a root X of the balance or peak ``equation`` (a
+    name of :data:`EQUATIONS` or the function): -dF/dtheta / dF/dX by complex steps.
     """
     F = EQUATIONS[equation] if isinstance(equation, str) else equation
     args = {"X": np.asarray(X, float), "c": k.c, "d": k.d, "eps1": k.eps1, "g": k.g,
@@ -158,19 +105,8 @@ def root_sensitivity(equation, k: SingleModeOscillator, X, omega, voltage) -> np
 
 
 def nearest_branch(branches, stable, measured):
-    """The branch amplitude nearest each measurement, preferring stable branches.
-
-    Parameters
-    ----------
-    branches : ndarray, shape (n, B)
-        NaN-padded.
-    stable : ndarray of bool, shape (n, B)
-    measured : ndarray, shape (n,)
-
-    Returns
-    -------
-    ndarray, shape (n,)
-        NaN where there is no branch.
+    """The branch amplitude (of ``branches`` (n, B), NaN-padded) nearest each measurement,
+    preferring stable branches; NaN where there is none.
     """
     finite = np.isfinite(branches)
     pool = np.where((stable & finite).any(axis=1, keepdims=True), stable & finite, finite)
@@ -197,21 +133,15 @@ class CurveSetup:
     shape: np.ndarray
 
     @property
-    def kind(self) -> "CurveKind":
+    def kind(self) -> CurveKind:
         """The curve's kind (:mod:`piezobeam.identify.kinds`)."""
         return self.curve.curve_kind
 
 
 @dataclass(frozen=True, eq=False)
 class ForwardModel:
-    """Predicts the amplitude of every curve from the single-mode coefficients.
-
-    Attributes
-    ----------
-    setups : tuple of CurveSetup
-    solver : callable
-        ``solver(coefficients, omega, voltage) -> (amplitude (n, B), stable (n, B))``,
-        default :func:`harmonic_balance_solver`.
+    """Predicts every curve from the single-mode coefficients; ``solver(coefficients, omega,
+    voltage) -> (amplitude (n, B), stable (n, B))``, default :func:`harmonic_balance_solver`.
     """
 
     setups: tuple
@@ -223,7 +153,7 @@ class ForwardModel:
     coefficients_used = ("d", "c", "eps1", "g", "mu2", "mu3")
 
     @classmethod
-    def build(cls, curves: Sequence[Curve], modes: Sequence[int], modal, solver=None) -> "ForwardModel":
+    def build(cls, curves: Sequence[Curve], modes: Sequence[int], modal, solver=None) -> ForwardModel:
         """Setups from curves, their 0-based modes and the shape functions ``modal``."""
         setups = []
         for curve, k in zip(curves, modes):
@@ -244,14 +174,8 @@ class ForwardModel:
         return setup.kind.predict(k, setup.shape, setup.curve, self.solver)
 
     def sensitivities(self, coefficients: dict) -> tuple[list, list]:
-        """Predictions and their derivatives with respect to ``coefficients_used``.
-
-        Returns
-        -------
-        predictions : list of ndarray, shape (n,)
-        derivatives : list of ndarray, shape (n, 6)
-            d(amplitude at the point)/d(d, c, eps1, g, mu2, mu3) of the curve's mode (0 where the
-            prediction is NaN).
+        """Predictions (n,) and d(amplitude)/d(:attr:`coefficients_used`) (n, 6) of each curve's
+        mode (0 where the prediction is NaN).
         """
         preds, ders = [], []
         for s in self.setups:
@@ -265,11 +189,5 @@ class ForwardModel:
         return preds, ders
 
     def branches(self, setup: CurveSetup, k: SingleModeOscillator, voltage, omega):
-        """Every branch (m) and its stability at the given (U0, Omega), for drawing.
-
-        Returns
-        -------
-        amplitude : ndarray, shape (n, B)
-        stable : ndarray of bool, shape (n, B)
-        """
+        """Every branch (m) and its stability (n, B) at the given (U0, Omega), for drawing."""
         return setup.kind.branches(k, float(np.median(setup.shape)), voltage, omega, self.solver)

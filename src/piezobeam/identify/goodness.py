@@ -1,38 +1,14 @@
-"""Does the fit describe the data, and which estimates are narrow enough to call identified.
+"""Does the fit describe the data, and which estimates are narrow enough to call identified
+(docs/identification.md section 5).
 
-A fit says a parameter is *identified* only when three things hold (docs/identification.md):
-
-1. the data determine it individually (rank and structure, :mod:`.statistics`);
-2. the model is consistent with the data: the residuals are as large as the noise, and
-   show no structure (:func:`goodness_of_fit`);
-3. its 95 % confidence interval, value +- q stderr, neither contains zero (then the data do
-   not fix even its sign) nor spans more than a factor ``MAX_SPAN`` (then they do not fix
-   its order of magnitude): q stderr < |value| (MAX_SPAN - 1) / (MAX_SPAN + 1).
-   q is the normal 97.5 % quantile when the noise is stated, Student's t with n - rank
-   degrees of freedom when it is estimated from the residuals.
-
-Goodness of fit, with r the residual vector (n points, rank r determined directions) and
-s^2 = r^T r / (n - rank):
-
-- noise stated (sigma): chi^2 = r^T r / sigma^2 against chi^2(n - rank); the upper tail is
-  the probability of a residual at least this large if the model and the noise are right;
-- noise not stated: sigma is estimated without the model, from the scatter of neighbouring
-  points along each curve (the second-difference estimator of Gasser, Sroka and
-  Jennen-Steinmetz, Biometrika 73, 1986: pseudo-residuals e_i = a_i y_{i-1} + b_i y_{i+1} - y_i
-  with a_i, b_i the linear-interpolation weights of the neighbours, scaled by
-  c_i^2 = 1 / (a_i^2 + b_i^2 + 1) so that E[c_i^2 e_i^2] = sigma^2 for a locally linear curve),
-  in the units of the residuals (divided by each point's residual denominator).  Curvature
-  of the true curve only inflates it, so the test errs towards "consistent".  The lack-of-fit
-  statistic F = s^2 / sigma_hat^2 is compared with F(n - rank, 18 m / 35), m pseudo-residuals
-  (18 m / 35: the equivalent degrees of freedom of that estimator, whose neighbouring terms
-  are correlated);
-- in both cases a runs test (Wald-Wolfowitz) on the signs of the residuals in the order of
-  the swept quantity of each curve: too few runs mean a systematic misfit, whatever the
-  noise.  Curves are independent, so their expected runs and variances add.
-
-The fit is *inconsistent* when either test rejects at ``LEVEL``.  A fit whose rms residual is
-below ``EXACT`` (the numerical accuracy of the model, ~1e-10) reproduces the data exactly and
-is consistent; its residual signs are round-off and are not tested.
+A parameter is *identified* when (1) the data determine it individually (:mod:`.statistics`),
+(2) the model is consistent with the data (:func:`goodness_of_fit`: chi-square against a
+stated noise, else the lack-of-fit F against the noise of the scatter of neighbouring points,
+Gasser, Sroka & Jennen-Steinmetz, Biometrika 73, 1986; and a Wald-Wolfowitz runs test of the
+residual signs; inconsistent when either rejects at ``LEVEL``, a fit below ``EXACT`` rms is
+exact), and (3) its 95 % interval value +- q stderr neither contains zero nor spans more
+than a factor ``MAX_SPAN`` (q normal for a stated noise, Student's t with n - rank degrees
+of freedom otherwise).
 """
 
 from __future__ import annotations
@@ -43,6 +19,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import stats
 
+from ..results import json_value
+
 __all__ = ["GoodnessOfFit", "goodness_of_fit", "noise_from_scatter", "runs_test", "Verdict",
            "parameter_verdict", "interval_quantile", "LEVEL", "MAX_SPAN", "EXACT"]
 
@@ -52,37 +30,16 @@ EXACT = 1e-8  # rms residual below which the fit reproduces the data to the mode
 MIN_RUNS_POINTS = 10  # fewer residuals (of both signs) than this: no runs test
 
 
-def _num(v):
-    return None if v is None or not math.isfinite(v) else float(v)
-
-
 @dataclass(frozen=True)
 class GoodnessOfFit:
     """The residual against the noise, and its structure.
 
-    Attributes
-    ----------
-    test : {'chi-square', 'lack-of-fit'}
-        Chi-square against the stated noise, or F against the noise estimated from the data.
-    noise : float or None
-        Standard deviation of one residual: stated, or estimated from the scatter of
-        neighbouring points (None when too few points); units of the residuals.
-    noise_stated : bool
-    residual_std : float
-        s = sqrt(r^T r / (n - rank)).
-    statistic : float or None
-        chi^2 = r^T r / noise^2, or F = s^2 / noise^2.
-    dof : tuple of float
-        (n - rank,) for chi-square, (n - rank, 18 m / 35) for F.
-    p_value : float or None
-        Upper tail: the probability of a residual at least this large if the model fits.
-    runs, runs_expected : float or None
-        Sign runs of the residuals along the curves, and their expectation for random signs.
-    runs_p_value : float or None
-        Lower tail: the probability of as few runs for random signs.
-    consistent : bool or None
-        Neither test rejects at LEVEL (None: neither could be made).
-    message : str
+    ``test`` is ``chi-square`` (the stated ``noise``) or ``lack-of-fit`` (``noise`` estimated
+    from the scatter, None for too few points), in the units of the residuals;
+    ``residual_std`` s = sqrt(r^T r / (n - rank)); ``statistic`` chi^2 or F = s^2 / noise^2 on
+    ``dof`` with its upper-tail ``p_value``; ``runs`` of the residual signs along the curves
+    against ``runs_expected`` for random signs, lower tail ``runs_p_value``; ``consistent``
+    None when neither test could be made.
     """
 
     test: str
@@ -99,28 +56,13 @@ class GoodnessOfFit:
     message: str
 
     def to_dict(self) -> dict:
-        return {"test": self.test, "noise": _num(self.noise), "noise_stated": self.noise_stated,
-                "residual_std": _num(self.residual_std), "statistic": _num(self.statistic),
-                "dof": [_num(d) for d in self.dof], "p_value": _num(self.p_value),
-                "runs": _num(self.runs), "runs_expected": _num(self.runs_expected),
-                "runs_p_value": _num(self.runs_p_value), "consistent": self.consistent,
-                "level": LEVEL, "message": self.message}
+        return json_value({**vars(self), "level": LEVEL})
 
 
 def noise_from_scatter(abscissa, data, denominators) -> tuple[float, int]:
-    """Noise of one residual from the scatter of neighbouring points (module docstring).
-
-    Parameters
-    ----------
-    abscissa, data, denominators : sequence of ndarray, one (n_j,) array per curve
-        The swept quantity, the measured amplitudes (m) and what each residual divides by.
-
-    Returns
-    -------
-    sigma : float
-        NaN when no curve has three points.
-    m : int
-        Number of pseudo-residuals.
+    """(sigma, m) of one residual from the scatter of neighbouring points (module docstring): per
+    curve the swept quantity, the amplitudes (m) and the residual denominators; sigma NaN when
+    no curve has three points, m the number of pseudo-residuals.
     """
     total, m = 0.0, 0
     for x, y, den in zip(abscissa, data, denominators):
@@ -138,10 +80,9 @@ def noise_from_scatter(abscissa, data, denominators) -> tuple[float, int]:
 
 
 def runs_test(residual_groups) -> tuple[float | None, float | None, float | None]:
-    """(runs, expected runs, lower-tail p) of the residual signs, pooled over the groups.
-
-    Each group is one curve's residuals in the order of its swept quantity; zeros are
-    dropped.  None when fewer than MIN_RUNS_POINTS signs or a single sign in every group.
+    """(runs, expected runs, lower-tail p) of the residual signs, pooled over the groups (one
+    curve's residuals each, in the order of its swept quantity; zeros dropped); None when fewer
+    than MIN_RUNS_POINTS signs or one sign in every group.
     """
     runs = mean = var = 0.0
     count = 0
@@ -164,19 +105,9 @@ def runs_test(residual_groups) -> tuple[float | None, float | None, float | None
 
 def goodness_of_fit(residuals, rank: int, curves_abscissa, curves_data, denominators,
                     noise: float | None = None) -> GoodnessOfFit:
-    """The goodness-of-fit tests of the module docstring.
-
-    Parameters
-    ----------
-    residuals : sequence of ndarray
-        One array per curve, in the order of that curve's points (weighted by a robust
-        loss where one is used).
-    rank : int
-        Determined directions of the fit.
-    curves_abscissa, curves_data, denominators : sequence of ndarray
-        Per curve: the swept quantity, the measured amplitudes, the residual denominators.
-    noise : float, optional
-        Stated standard deviation of one residual.
+    """The tests of the module docstring on the residuals of each curve (loss-weighted where a
+    robust loss is used), with ``rank`` determined directions, per curve the swept quantity,
+    amplitudes and residual denominators, and the stated ``noise`` of one residual if known.
     """
     r = np.concatenate([np.asarray(g, float) for g in residuals])
     n = r.size
@@ -185,13 +116,14 @@ def goodness_of_fit(residuals, rank: int, curves_abscissa, curves_data, denomina
     rms = math.sqrt(float(r @ r) / n) if n else 0.0
     ordered = [np.asarray(g, float)[np.argsort(x, kind="stable")] for g, x in zip(residuals, curves_abscissa)]
     stated = noise is not None
-    if stated:
+    if noise is not None:
         test, sigma, m = "chi-square", float(noise), 0
     else:
         test = "lack-of-fit"
         sigma, m = noise_from_scatter(curves_abscissa, curves_data, denominators)
+    known = sigma if math.isfinite(sigma) else None
     if rms < EXACT:
-        return GoodnessOfFit(test, _num(sigma), stated, s, None, (), None, None, None, None, True,
+        return GoodnessOfFit(test, known, stated, s, None, (), None, None, None, None, True,
                              f"the model reproduces the data exactly (rms residual {rms:.2g})")
     statistic = p = None
     dof: tuple = ()
@@ -206,8 +138,7 @@ def goodness_of_fit(residuals, rank: int, curves_abscissa, curves_data, denomina
     tested = [q for q in (p, runs_p) if q is not None]
     consistent = None if not tested else all(q >= LEVEL for q in tested)
     message = _message(test, stated, sigma, s, statistic, dof, p, runs, expected, runs_p, consistent)
-    return GoodnessOfFit(test, _num(sigma), stated, s, statistic, dof, p, runs, expected, runs_p,
-                         consistent, message)
+    return GoodnessOfFit(test, known, stated, s, statistic, dof, p, runs, expected, runs_p, consistent, message)
 
 
 def _message(test, stated, sigma, s, statistic, dof, p, runs, expected, runs_p, consistent) -> str:
@@ -237,16 +168,7 @@ def interval_quantile(dof: int, noise_stated: bool) -> float | None:
 
 @dataclass(frozen=True)
 class Verdict:
-    """Whether one determined parameter is identified, and why not.
-
-    Attributes
-    ----------
-    identified : bool
-    interval : tuple of float or None
-        The 95 % confidence interval (lower, upper), SI.
-    reason : str
-        Empty when identified.
-    """
+    """Whether one determined parameter is identified, its 95 % interval (SI) and why not."""
 
     identified: bool
     interval: tuple | None

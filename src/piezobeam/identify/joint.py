@@ -4,31 +4,27 @@ The experiments (:mod:`piezobeam.identify.experiments`: a system, its measured h
 a forward model each) are fitted together; the residuals are their weighted residuals side
 by side, so the cost is chi^2 with the noise the records carry.  The parameters: material
 ones shared by every experiment (``shared``), damping and a frequency scale per experiment
-(``separate``, labelled ``alpha[NAME]``).  The Jacobian is the fit's
-:func:`~piezobeam.identify.statistics.central_jacobian`, the covariance and rank analysis the
-fit's :func:`~piezobeam.identify.statistics.subspaces` and
-:func:`~piezobeam.identify.statistics.pseudo_covariance`, the verdicts the fit's
-:func:`~piezobeam.identify.goodness.parameter_verdict` with the chi-square test.
+(``separate``, labelled ``alpha[NAME]``).  Jacobian by
+:func:`~piezobeam.identify.statistics.central_jacobian`; the least squares, covariance and
+verdicts are the single fit's (:mod:`piezobeam.identify.core`), with the chi-square test.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
-from types import MappingProxyType, SimpleNamespace
+from types import MappingProxyType
 
 import numpy as np
 from scipy import stats
-from scipy.optimize import least_squares
 
 from ..errors import PiezobeamError
 from .coefficients import MATERIAL_PARAMETERS
+from .core import best_of, covariance, estimates, solve
 from .experiments import FORWARD_MODELS, PENALTY, Experiment, _Setup, _system_at
-from .fit import start_points
-from .goodness import LEVEL, interval_quantile, parameter_verdict
-from .parameters import FREQUENCY_SCALE, UNITS, check_names
-from .result import Estimate
-from .statistics import central_jacobian, pseudo_covariance, subspaces
+from .goodness import LEVEL, interval_quantile
 from .observations import readonly as _ro
+from .parameters import FREQUENCY_SCALE, UNITS, check_names, start_points
+from .statistics import central_jacobian
 
 __all__ = ["Experiment", "JointFitResult", "fit_experiments", "FORWARD_MODELS"]
 
@@ -275,41 +271,25 @@ class _JointProblem:
     def solve(self, starts, seed, rtol, tolerance, max_nfev) -> JointFitResult:
         self.nfev = 0
         x0 = self.start / self.scale
-        probe = SimpleNamespace(names=tuple(self.base), x_bounds=(self.lower, self.upper))
         runs = []
-        for x in start_points(probe, x0, max(starts, 1), seed):
+        for x in start_points(self.base, x0, (self.lower, self.upper), max(starts, 1), seed):
             for s in self.setups:
                 s.states.clear()
-            runs.append(least_squares(self.residuals, x, jac=self.jacobian, bounds=(self.lower, self.upper),
-                                      method="trf", x_scale=1.0, ftol=tolerance, xtol=tolerance, gtol=tolerance,
-                                      max_nfev=max_nfev or 30 + 10 * x.size))
-        best = min(runs, key=lambda r: r.cost)
+            runs.append(solve(self.residuals, self.jacobian, x, (self.lower, self.upper), tolerance=tolerance,
+                              max_nfev=max_nfev or 30 + 10 * x.size))
+        best = best_of(runs)
         J = self.jacobian(best.x)
         r = self.residuals(best.x)  # last: the states and sizes of the solution
         return self._result(best, r, J, rtol)
 
     def _result(self, best, r, J, rtol) -> JointFitResult:
-        data = subspaces(J, rtol)
-        cov = pseudo_covariance(data, 1.0)
-        chi2, dof = float(r @ r), int(r.size - data.rank)
+        cov = covariance(J, r, rtol, sigma2=1.0)  # residuals in standard errors
+        chi2, dof = float(r @ r), int(r.size - cov.data.rank)
         p = float(stats.chi2.sf(chi2, dof)) if dof > 0 else float("nan")
         consistent = bool(dof > 0 and p >= LEVEL)
-        q = interval_quantile(dof, True)
-        values = best.x * self.scale
-        est, sd = {}, np.sqrt(np.clip(np.diag(cov), 0, None))
-        for i, (label, b) in enumerate(zip(self.labels, self.base)):
-            err = float(sd[i] * self.scale[i]) if data.determined[i] else None
-            if err is None:
-                verdict = SimpleNamespace(identified=False, interval=None,
-                                          reason="the data determine it only in a combination with others")
-            else:
-                verdict = parameter_verdict(float(values[i]), err, q, consistent, UNITS[b])
-            est[label] = Estimate(label, float(values[i]), err, float(self.start[i]), UNITS[b],
-                                  verdict.identified, True, bool(data.determined[i]), verdict.interval,
-                                  verdict.reason)
-        corr = np.full((len(self.labels),) * 2, np.nan)
-        ok = data.determined & (sd > 0)
-        corr[np.ix_(ok, ok)] = cov[np.ix_(ok, ok)] / np.outer(sd[ok], sd[ok])
+        units = [UNITS[b] for b in self.base]
+        est = estimates(self.labels, units, best.x * self.scale, self.start, cov.stderr * self.scale,
+                        cov.determined, [True] * len(self.labels), interval_quantile(dof, True), consistent)
         experiments, start = [], 0
         for s, n in zip(self.setups, self.sizes):
             part = r[start:start + n]
@@ -323,7 +303,8 @@ class _JointProblem:
         success = bool(best.success) and failed == 0
         message = best.message + (f"; {failed} observation(s) without a steady state" if failed else "")
         return JointFitResult(tuple(self.labels), MappingProxyType(est), tuple(experiments), chi2, dof, p,
-                              consistent, int(data.rank), _ro(data.singular_values), _ro(corr), _ro(r),
+                              consistent, int(cov.data.rank), _ro(cov.data.singular_values),
+                              _ro(cov.correlation), _ro(r),
                               systems, success, message, int(self.nfev), int(self.counter[0]))
 
 

@@ -1,24 +1,15 @@
 """Curve kinds: what a kind of measured curve sweeps, and how the model predicts it.
 
-A curve's kind is a name in files and in :attr:`Curve.kind <piezobeam.identify.data.Curve>`
-(``amplitude``, ``backbone``, ``sweep``).  The name is looked up once in :data:`CURVE_KINDS`
-when the curve is made; everything that depends on the kind (the swept quantity, the grid
-of the model drawn against it, the prediction at the measured points, its sensitivity,
-the synthetic experiment) is a method of the :class:`CurveKind` found there.
-
-- ``amplitude``: amplitude against voltage at a fixed frequency, predicted by the nearest
-  stable steady state of the harmonic balance;
-- ``backbone``: the peak amplitude of the resonance against voltage (the frequency column
-  holds the frequency of the peak), predicted by the peak a slow sweep reaches (the top of
-  the frequency response, or the last stable state before a fold where the top cannot be
-  reached);
-- ``sweep``: amplitude against frequency at a fixed voltage, like ``amplitude``.
+A kind is a name in files and in ``Curve.kind``, looked up once in :data:`CURVE_KINDS`:
+``amplitude`` (against voltage at a fixed frequency; the nearest stable steady state),
+``backbone`` (the resonance peak against voltage, at the frequency of the peak; the peak a
+slow sweep reaches) and ``sweep`` (against frequency at a fixed voltage).
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping
 from types import MappingProxyType
-from typing import Callable, Mapping
 
 import numpy as np
 
@@ -35,17 +26,9 @@ _FREQUENCY_LABEL = "frequency (Hz)"
 
 
 class CurveKind:
-    """The behaviour of one kind of curve (module docstring); one shared instance per kind.
-
-    Attributes
-    ----------
-    name : str
-        As in files and in ``Curve.kind``.
-    equation : callable
-        The equation the squared amplitude X = A^2 of a prediction solves,
-        ``equation(X, c, d, eps1, g, m, f, omega, voltage) = 0``
-        (:func:`~piezobeam.identify.forward.balance_function` or
-        :func:`~piezobeam.identify.forward.peak_function`).
+    """The behaviour of one kind of curve; one shared, stateless instance per kind.
+    ``equation(X, c, d, eps1, g, m, f, omega, voltage) = 0`` is what X = A^2 of a prediction
+    solves (:func:`.forward.balance_function` or :func:`.forward.peak_function`).
     """
 
     name: str = ""
@@ -82,17 +65,8 @@ class CurveKind:
     # -- the model ------------------------------------------------------------------------
 
     def predict(self, k, shape, curve, solver) -> np.ndarray:
-        """Model amplitude (m) at the points of ``curve``, shape (n,).
-
-        Parameters
-        ----------
-        k : SingleModeOscillator
-            Coefficients of the curve's mode.
-        shape : ndarray, shape (n,)
-            |Phi_k(x)| at the points.
-        curve : Curve
-        solver : callable
-            ``solver(k, omega, voltage) -> (amplitude (n, B), stable (n, B))``.
+        """Model amplitude (m) at the points of ``curve`` from the coefficients ``k`` of its mode,
+        |Phi_k(x)| ``shape`` (n,) and ``solver(k, omega, voltage) -> (amplitude, stable)``.
         """
         amp, stable = solver(k, curve.omega, curve.voltage)
         return nearest_branch(shape[:, None] * amp, stable, curve.amplitude)
@@ -102,13 +76,7 @@ class CurveKind:
         return root_sensitivity(self.equation, k, X, curve.omega, curve.voltage)
 
     def branches(self, k, shape: float, voltage, omega, solver):
-        """Every branch (m) and its stability at the given (U0, Omega), for drawing.
-
-        Returns
-        -------
-        amplitude : ndarray, shape (n, B)
-        stable : ndarray of bool, shape (n, B)
-        """
+        """Every branch (m) and its stability (n, B) at the given (U0, Omega), for drawing."""
         amp, stable = solver(k, np.asarray(omega, float), np.asarray(voltage, float))
         return shape * amp, stable
 
@@ -120,12 +88,7 @@ class CurveKind:
     # -- the synthetic experiment ---------------------------------------------------------
 
     def synthetic_points(self, voltages, frequency_hz):
-        """(U, f) of the points of a synthetic curve, shape (n,) each (f of ones if not given).
-
-        Raises
-        ------
-        PiezobeamError
-        """
+        """(U, f) of the points of a synthetic curve, shape (n,) each (f of ones if not given)."""
         U = np.atleast_1d(np.asarray(voltages, float))
         f = None if frequency_hz is None else np.atleast_1d(np.asarray(frequency_hz, float))
         if f is not None and f.size not in (1, U.size):
@@ -135,16 +98,8 @@ class CurveKind:
         return U, (np.broadcast_to(f, U.shape).copy() if f is not None else np.ones_like(U))
 
     def record(self, k, voltage, frequency_hz, solver):
-        """What the experiment records (module docstring of :mod:`.synth`), modal amplitude.
-
-        In increasing swept quantity, the stable steady state nearest the previous one.
-
-        Returns
-        -------
-        amplitude : ndarray, shape (n,)
-            Units of p (times |Phi_k(x)| gives metres).
-        frequency_hz : ndarray, shape (n,)
-            The frequencies of the points.
+        """What the experiment records (:mod:`.synth`), as modal amplitude, and the frequencies: in
+        increasing swept quantity, the stable steady state nearest the previous one.
         """
         amp, stable = solver(k, 2 * np.pi * frequency_hz, voltage)
         return _follow(amp, stable, self.swept(voltage, frequency_hz)), frequency_hz
@@ -163,12 +118,9 @@ class AmplitudeKind(CurveKind):
 
 
 class BackboneKind(CurveKind):
-    """The resonance peak against voltage, at the frequency of the peak.
-
-    The peak is what a slow sweep reaches (:func:`piezobeam.hb.path.reachable_peak`): the
-    top of the response curve when a sweep passes over it, else the last stable state
-    before the fold where the sweep jumps.  The top of a closed or crossing curve that no
-    sweep reaches is not what a measured backbone records.
+    """The resonance peak against voltage, at the frequency of the peak: what a slow sweep reaches
+    (:func:`piezobeam.hb.path.reachable_peak`), the top when a sweep passes over it, else the
+    last stable state before the fold where the sweep jumps.
     """
 
     name = "backbone"
@@ -178,10 +130,8 @@ class BackboneKind(CurveKind):
         return shape * reachable_peak(k, curve.voltage)[0]
 
     def sensitivity(self, k, X, curve) -> np.ndarray:
-        """dX/d(d, c, eps1, g) of the reachable peak.
-
-        At a top, implicit differentiation of the peak quartic (:func:`root_sensitivity`);
-        at a fold, of the fold's two equations (:func:`piezobeam.hb.frf.fold_sensitivity`).
+        """dX/d(d, c, eps1, g) of the reachable peak: implicit differentiation of the peak quartic at
+        a top, of the fold's two equations at a fold (:func:`piezobeam.hb.folds.fold_sensitivity`).
         """
         out = root_sensitivity(self.equation, k, X, curve.omega, curve.voltage)
         A, omega, _, kind, _, _ = reachable_peaks(k, curve.voltage)
@@ -195,7 +145,7 @@ class BackboneKind(CurveKind):
                 out[i] = sensitivity(k, float(np.asarray(curve.voltage)[i]), A[i] ** 2, omega[i] ** 2,
                                      names=("d", "c", "eps1", "g", "mu2", "mu3"))
             return out
-        for i in np.flatnonzero(kind == "fold"):
+        for i in map(int, np.flatnonzero(kind == "fold")):
             out[i, :4] = fold_sensitivity(k, float(np.asarray(curve.voltage)[i]), A[i] ** 2, omega[i] ** 2)
         return out
 

@@ -35,9 +35,11 @@ from __future__ import annotations
 
 import tomllib
 from pathlib import Path
+from typing import Any
 
 from .._textfiles import read_text
 from ..errors import DataError, PiezobeamError
+from ..system import PiezoBeam
 from .candidates import Candidate, layout
 from .experiments import Experiment
 from .observations import read_harmonics
@@ -86,18 +88,20 @@ def read_manifest(path, convention: str | None = None, system=None) -> tuple[tup
     options = dict(doc.get("fit", {}))
     bad = set(options) - _FIT_KEYS
     if bad:
-        raise DataError(f"{path}: fit: unknown key(s) {', '.join(sorted(bad))}; expected {', '.join(sorted(_FIT_KEYS))}")
+        raise DataError(f"{path}: fit: unknown key(s) {', '.join(sorted(bad))}; "
+                        f"expected {', '.join(sorted(_FIT_KEYS))}")
     tables = doc.get("experiment", [])
     if not isinstance(tables, list) or not tables:
         raise DataError(f"{path}: no [[experiment]] tables")
     return tuple(_experiment(path, i, t, convention, system) for i, t in enumerate(tables)), options
 
 
-def _experiment(path: Path, i: int, table: dict, convention, default) -> Experiment:
+def _experiment(path: Path, i: int, table: dict[str, Any], convention, default) -> Experiment:
     where = f"{path}: experiment[{i}]"
     bad = set(table) - _EXPERIMENT_KEYS
     if bad:
-        raise DataError(f"{where}: unknown key(s) {', '.join(sorted(bad))}; expected {', '.join(sorted(_EXPERIMENT_KEYS))}")
+        raise DataError(f"{where}: unknown key(s) {', '.join(sorted(bad))}; "
+                        f"expected {', '.join(sorted(_EXPERIMENT_KEYS))}")
     if "data" not in table and not table.get("sweep"):
         raise DataError(f"{where}: data: a harmonics table (CSV) is needed (or sweeps)")
     from ..system import default_system, load
@@ -106,6 +110,8 @@ def _experiment(path: Path, i: int, table: dict, convention, default) -> Experim
     try:
         system = (load(path.parent / table["system"]) if "system" in table else
                   default if default is not None else default_system())
+        if not isinstance(system, PiezoBeam):
+            raise DataError(f"{where}: system: a piezo-beam system file is needed, got a {type(system).__name__}")
         if convention is not None:
             system = system.with_convention(convention)
         shift = _number(table.get("shift_mm", 0.0), where, "shift_mm") * 1e-3

@@ -140,13 +140,13 @@ def parse_harmonics(text: str, source: str = "<string>") -> HarmonicData:
     cols = _columns(names, source, hline)
     H = max(k for (_, k, _) in cols if k is not None)
     table = [_row(next(csv.reader([line])), cols, H, source, i) for i, line in rows[1:]]
-    arrays = list(zip(*table))
-    return HarmonicData(*arrays, source=source, lines=[i for i, _ in rows[1:]])
+    U, f, x, a, a_se, phi, phi_se = (np.array(c) for c in zip(*table))
+    return HarmonicData(U, f, x, a, a_se, phi, phi_se, source, np.array([i for i, _ in rows[1:]]))
 
 
 def _columns(names, source, line) -> dict:
     """(what, harmonic, is_se) -> (index, factor to SI)."""
-    cols = {}
+    cols: dict[tuple, tuple[int, float]] = {}
     for i, name in enumerate(names):
         head = name.split("_", 1)[0].lower()
         if head in ("voltage", "frequency", "point") and "_" in name:

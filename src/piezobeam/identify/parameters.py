@@ -18,14 +18,17 @@ the identifiability analysis.
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
+from typing import Any
 
 import numpy as np
+from scipy.stats import qmc
 
 from ..errors import PiezobeamError
 from ..system import Damping, Material, PiezoBeam
 from .coefficients import MATERIAL_PARAMETERS, nonlinear_scalars, scale_material, scale_stiffness
 
-__all__ = ["PARAMETERS", "FREQUENCY_SCALE", "UNITS", "PRIORITY", "ParameterSpace", "check_names"]
+__all__ = ["PARAMETERS", "FREQUENCY_SCALE", "UNITS", "PRIORITY", "ParameterSpace", "check_names", "start_points",
+           "with_value"]
 
 LOSS_PARAMETERS = ("strain_damping_2", "rate_damping_3")
 PARAMETERS = MATERIAL_PARAMETERS + ("alpha", "beta") + LOSS_PARAMETERS
@@ -37,6 +40,7 @@ UNITS = {"youngs_modulus_1": "Pa", "youngs_modulus_2": "Pa", "d31_1": "m/V", "d3
 # determined (docs/identification.md): frequency scale, then E2, d2, damping, E1, d1 last.
 PRIORITY = (FREQUENCY_SCALE, "youngs_modulus_2", "d31_2", "alpha", "beta", "d31_1", "youngs_modulus_1")
 _ZETA = 1e-3
+SPREAD = 1.5  # decades of the start points either side of the start
 
 
 def check_names(names) -> tuple[str, ...]:
@@ -90,7 +94,7 @@ class ParameterSpace:
     @classmethod
     def build(cls, system: PiezoBeam, material: str, names, strain: float, omega: float,
               start: dict | None = None, bounds: dict | None = None,
-              frequency_scale: float | None = None) -> "ParameterSpace":
+              frequency_scale: float | None = None) -> ParameterSpace:
         """Scales and bounds for ``names`` (module docstring).
 
         Parameters
@@ -127,7 +131,7 @@ class ParameterSpace:
     def x_bounds(self) -> tuple[np.ndarray, np.ndarray]:
         return self.lower / self.scale, self.upper / self.scale
 
-    def rescaled(self, factor) -> "ParameterSpace":
+    def rescaled(self, factor) -> ParameterSpace:
         """The same space with every scale multiplied by ``factor`` (shape (p,))."""
         return replace(self, scale=self.scale * np.asarray(factor, float))
 
@@ -157,7 +161,7 @@ class ParameterSpace:
         return replace(scaled.with_materials(self.fitted_material(values)),
                        damping=Damping(values["alpha"], values["beta"]))
 
-    def subspace(self, keep, x) -> tuple["ParameterSpace", np.ndarray]:
+    def subspace(self, keep, x) -> tuple[ParameterSpace, np.ndarray]:
         """The space of the parameters ``keep`` only, the others frozen at their values in x.
 
         Returns the new space and its x (from the full-space x).
@@ -171,8 +175,8 @@ class ParameterSpace:
             system = scale_stiffness(system, s)
         if frozen:
             values = {**_current(system, self.material, 1.0), **frozen}
-            mat = replace(system.material(self.material),
-                          **{n: v for n, v in frozen.items() if n in MATERIAL_PARAMETERS + LOSS_PARAMETERS})
+            changes: dict[str, Any] = {n: v for n, v in frozen.items() if n in MATERIAL_PARAMETERS + LOSS_PARAMETERS}
+            mat = replace(system.material(self.material), **changes)
             system = replace(system.with_materials(mat),
                              damping=Damping(values["alpha"], values["beta"]))
         held = {n: float(v) for n, v in zip(self.names, current) if n not in keep}
@@ -217,3 +221,38 @@ def _bounds(name: str, given) -> tuple[float, float]:
     if name == FREQUENCY_SCALE:
         return 0.5, 2.0
     return -np.inf, np.inf
+
+
+def start_points(names, x0, bounds, count: int, seed: int) -> list[np.ndarray]:
+    """The start and ``count - 1`` points spread log-uniformly SPREAD decades either side of it.
+
+    Halton points (scrambled, ``seed``); material parameters change sign with probability 1/4,
+    a frequency scale is spread by +-5 %.
+    """
+    x0 = np.asarray(x0, float)
+    points = [x0]
+    if count <= 1 or x0.size == 0:
+        return points
+    p = x0.size
+    u = qmc.Halton(d=2 * p, scramble=True, seed=seed).random(count - 1)
+    lo, hi = bounds
+    for row in u:
+        x = np.empty(p)
+        for i, name in enumerate(names):
+            if name == FREQUENCY_SCALE:
+                x[i] = x0[i] * (1.0 + 0.05 * (2 * row[i] - 1))
+                continue
+            magnitude = (abs(x0[i]) or 1.0) * 10.0 ** (SPREAD * (2 * row[i] - 1))
+            sign = np.sign(x0[i]) or 1.0
+            if name in MATERIAL_PARAMETERS and row[p + i] > 0.75:
+                sign = -sign
+            x[i] = sign * magnitude
+        points.append(np.clip(x, lo, hi))
+    return points
+
+
+def with_value(system, material: str, name: str, value: float):
+    """The system with parameter ``name`` (a material parameter, alpha or beta) set to ``value``."""
+    if name in MATERIAL_PARAMETERS:
+        return system.with_materials(replace(system.material(material), **{name: float(value)}))
+    return replace(system, damping=replace(system.damping, **{name: float(value)}))

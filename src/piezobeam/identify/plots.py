@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["plot_fit", "plot_validation"]
+from ..results import new_axes
+
+__all__ = ["plot_fit", "plot_residuals", "plot_validation"]
 
 _MM = 1e3
 
@@ -21,10 +23,7 @@ def plot_validation(v, ax=None):
     -------
     matplotlib.axes.Axes
     """
-    import matplotlib.pyplot as plt
-
-    if ax is None:
-        _, ax = plt.subplots(figsize=(6, 4))
+    ax = new_axes(ax, (6, 4))
     c = v.curve
     x, label = c.abscissa
     amp = np.asarray(v.model_amplitude)
@@ -47,45 +46,41 @@ def plot_validation(v, ax=None):
 
 
 def plot_fit(result, fig=None):
-    """One panel per curve (data and fitted model) above the residuals.
-
-    The residuals are drawn against each curve's swept quantity, one panel per quantity
-    (voltage for amplitude curves and backbones, frequency for sweeps), each curve with its
-    own marker and legend entry.
-
-    Parameters
-    ----------
-    result : FitResult
-    fig : matplotlib.figure.Figure, optional
-
-    Returns
-    -------
-    matplotlib.figure.Figure
-    """
-    import matplotlib.pyplot as plt
-
+    """One panel per curve (data and fitted model, :func:`plot_validation`) above the residuals,
+    one residual panel per swept quantity (voltage, or frequency for sweeps); the Figure."""
     n = len(result.curves)
     panels = _residual_panels(result)
     if fig is None:
-        fig = plt.figure(figsize=(6.4, 3.2 * n + 2.6 * len(panels)))
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
+
+        fig = Figure(figsize=(6.4, 3.2 * n + 2.6 * len(panels)), layout="constrained")
+        FigureCanvasAgg(fig)
     grid = fig.add_gridspec(n + len(panels), 1, height_ratios=[3] * n + [2] * len(panels))
     for i, curve in enumerate(result.curves):
-        ax = fig.add_subplot(grid[i])
-        result.validate(curve).plot(ax)
-    relative = result.residual_kind == "relative"
-    for j, (label, entries) in enumerate(panels.items()):
-        ax = fig.add_subplot(grid[n + j])
-        for i, x, r in entries:
-            ax.plot(x, r * (100 if relative else 1), "-", marker=_MARKERS[i % len(_MARKERS)], ms=4,
-                    color=f"C{i % 10}", label=result.curves[i].name)
-        ax.axhline(0.0, color="0.5", lw=0.8)
-        ax.set_xlabel(label)
-        ax.set_ylabel("residual (%)" if relative else "residual (rel. to max)")
-        ax.legend(fontsize="small", loc="best")
-    fig.suptitle(f"fit of {', '.join(result.parameters)} ({result.convention} convention)",
-                 fontsize="medium")
-    fig.tight_layout(rect=(0.0, 0.0, 1.0, 1.0 - 0.3 / fig.get_figheight()))  # room for the suptitle
+        result.validate(curve).plot(fig.add_subplot(grid[i]))
+    for j, entries in enumerate(panels.values()):
+        _draw_residuals(result, entries, fig.add_subplot(grid[n + j]))
+    fig.suptitle(f"fit of {', '.join(result.parameters)} ({result.convention} convention)", fontsize="medium")
     return fig
+
+
+def plot_residuals(result, ax=None):
+    """The residuals of every curve against its swept quantity (the first quantity's curves when
+    they differ: :meth:`FitResult.plot_overview` draws them all); the Axes."""
+    return _draw_residuals(result, next(iter(_residual_panels(result).values())), new_axes(ax))
+
+
+def _draw_residuals(result, entries, ax):
+    relative = result.residual_kind == "relative"
+    for i, x, r in entries:
+        ax.plot(x, r * (100 if relative else 1), "-", marker=_MARKERS[i % len(_MARKERS)], ms=4,
+                color=f"C{i % 10}", label=result.curves[i].name)
+    ax.axhline(0.0, color="0.5", lw=0.8)
+    ax.set_xlabel(result.curves[entries[0][0]].abscissa[1])
+    ax.set_ylabel("residual (%)" if relative else "residual (rel. to max)")
+    ax.legend(fontsize="small", loc="best")
+    return ax
 
 
 _MARKERS = ("o", "s", "^", "D", "v", "P", "X", "*")

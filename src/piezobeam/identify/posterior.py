@@ -50,7 +50,8 @@ class Posterior:
     def interval(self, name: str, level: float = 0.95) -> tuple[float, float]:
         """Central credible interval of ``name``."""
         col = self.samples[:, self.names.index(name)]
-        return tuple(float(v) for v in np.quantile(col, [(1 - level) / 2, (1 + level) / 2]))
+        lo, hi = np.quantile(col, [(1 - level) / 2, (1 + level) / 2])
+        return float(lo), float(hi)
 
     def to_dict(self) -> dict:
         return {"names": list(self.names), "count": int(self.samples.shape[0]),

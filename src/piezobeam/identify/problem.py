@@ -18,8 +18,8 @@ residual ``PENALTY``.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
-from typing import Sequence
 
 import numpy as np
 
@@ -28,6 +28,7 @@ from ..system import PiezoBeam
 from .coefficients import CoefficientTemplates
 from .data import Curve
 from .forward import ForwardModel, choose_mode
+from .statistics import central_jacobian
 
 __all__ = ["Problem", "RESIDUALS", "PENALTY", "fitted_material_name", "modes_for", "check_points"]
 
@@ -145,7 +146,7 @@ class Problem:
 
     @classmethod
     def build(cls, system: PiezoBeam, curves, material: str | None = None, modal=None, solver=None,
-              residuals: str = "relative") -> "Problem":
+              residuals: str = "relative") -> Problem:
         """Modes, mode choice per curve and coefficient templates (module docstring)."""
         if isinstance(curves, Curve):
             curves = (curves,)
@@ -162,7 +163,7 @@ class Problem:
         forward = ForwardModel.build(curves, modes, modal, solver)
         return cls(system, material, curves, modal, templates, forward, residuals)
 
-    def with_frequency_scale(self, s: float) -> "Problem":
+    def with_frequency_scale(self, s: float) -> Problem:
         """The same problem with the stiffness scaled by s^2 beforehand."""
         return replace(self, frequency_scale=float(s))
 
@@ -219,26 +220,20 @@ class Problem:
         return lambda x: self.residuals_of(self.predictions(space, x))
 
     def coefficient_jacobian(self, space, x, step: float = 1e-6) -> dict:
-        """d(d, c, eps1, g, mu2, mu3)/dx of every mode, shape (6, p) each (central differences).
+        """d(d, c, eps1, g, mu2, mu3)/dx of every mode, shape (6, p) each.
 
-        The coefficients are affine in mu and alpha, beta and quadratic in s, mu bilinear in
-        the material parameters: central differences are exact up to rounding.
+        The coefficients are affine in mu, alpha, beta, quadratic in s and mu bilinear in the
+        material parameters: central differences are exact up to rounding.  Unvalidated
+        values, so that a step below alpha = 0 is fine.
         """
-        x = np.asarray(x, float)
-        names = self.forward.coefficients_used
-        modes = self.templates.modes
-        out = np.zeros((len(modes), len(names), x.size))
-        for i in range(x.size):
-            h = step * max(1.0, abs(x[i]))
-            up, down = x.copy(), x.copy()
-            up[i] += h
-            down[i] -= h
-            # unvalidated: a step below alpha = 0 or beta = 0 is fine for an affine map
-            cu = self.coefficient_values(*space.model_inputs(space.values(up)))
-            cd = self.coefficient_values(*space.model_inputs(space.values(down)))
-            for j, n in enumerate(names):
-                out[:, j, i] = (cu[n] - cd[n]) / (2 * h)
-        return {k: out[j] for j, k in enumerate(modes)}
+        names, modes = self.forward.coefficients_used, self.templates.modes
+
+        def flat(xx):
+            v = self.coefficient_values(*space.model_inputs(space.values(xx)))
+            return np.concatenate([v[n] for n in names])
+
+        J = central_jacobian(flat, x, step=step).reshape(len(names), len(modes), -1)
+        return {k: J[:, j] for j, k in enumerate(modes)}
 
     def jacobian(self, space, x) -> np.ndarray:
         """d(residuals)/dx by implicit differentiation of the balance, shape (N, p)."""
@@ -247,3 +242,17 @@ class Problem:
         dtheta = self.coefficient_jacobian(space, x)
         rows = [d @ dtheta[s.mode] for s, d in zip(self.forward.setups, ders)]
         return np.concatenate(rows) / self.denominators[:, None]
+
+    def structural_rows(self, space, x, generic: bool = True) -> tuple[np.ndarray, list]:
+        """Row-normalised Jacobian of the single-mode coefficients at a generic point near x
+        (at x itself when not ``generic``), vanishing rows dropped, and the (coefficient,
+        1-based mode) of each row."""
+        lo, hi = space.x_bounds
+        x = np.asarray(x, float)
+        point = np.clip(np.where(np.abs(x) < 1e-3, np.where(x < 0, -0.7, 0.7), x) if generic else x, lo, hi)
+        dtheta = self.coefficient_jacobian(space, point)
+        J = np.concatenate([dtheta[k] for k in self.templates.modes])
+        labels = [(c, k + 1) for k in self.templates.modes for c in self.forward.coefficients_used]
+        norm = np.linalg.norm(J, axis=1)
+        keep = norm > 0
+        return J[keep] / norm[keep, None], [lab for lab, k in zip(labels, keep) if k]

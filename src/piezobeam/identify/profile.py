@@ -19,14 +19,15 @@ the threshold in one step halves the step (up to 8 times) to close in on the cro
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from types import MappingProxyType
 
 import numpy as np
 from scipy import stats
 
 from ..errors import PiezobeamError
-from .coefficients import MATERIAL_PARAMETERS, nonlinear_scalars
+from .coefficients import nonlinear_scalars
+from .parameters import with_value
 from .problem import Problem
 
 __all__ = ["Profile", "ProfileResult", "profile_intervals", "with_value", "noise_of"]
@@ -34,13 +35,6 @@ __all__ = ["Profile", "ProfileResult", "profile_intervals", "with_value", "noise
 _CREDIBLE = 0.1  # largest relative difference of an end of the two intervals called credible
 _RESTARTS = 4  # starting points of a re-fit whose cost rose above the threshold
 _HALVINGS = 8  # step halvings towards a steep crossing
-
-
-def with_value(system, material: str, name: str, value: float):
-    """The system with parameter ``name`` (a material parameter, alpha or beta) set to ``value``."""
-    if name in MATERIAL_PARAMETERS:
-        return system.with_materials(replace(system.material(material), **{name: float(value)}))
-    return replace(system, damping=replace(system.damping, **{name: float(value)}))
 
 
 def noise_of(result) -> float:

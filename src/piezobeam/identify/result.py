@@ -3,51 +3,30 @@
 from __future__ import annotations
 
 import json
-import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ..results import ResultMixin, Status, json_value
 from ..system import PiezoBeam
 from .data import Curve
 from .goodness import GoodnessOfFit
 
-__all__ = ["Estimate", "Combination", "Calibration", "FitResult", "Validation"]
+if TYPE_CHECKING:
+    from .validate import Validation
 
-
-def _num(v):
-    if v is None:
-        return None
-    v = float(v)
-    return v if math.isfinite(v) else None
+__all__ = ["Estimate", "Combination", "Calibration", "FitResult"]
 
 
 @dataclass(frozen=True)
 class Estimate:
-    """One parameter.
+    """One parameter, SI.
 
-    Attributes
-    ----------
-    name : str
-    value : float
-        In the fitted system, SI (``unit``).
-    stderr : float or None
-        Standard error; None when the data do not determine the parameter individually.
-    start : float
-    unit : str
-    identifiable : bool
-        The verdict: True only when the data determine this parameter individually, the
-        model fits the data within the noise, and the 95 % interval neither includes zero
-        nor spans more than a factor 10 (:mod:`piezobeam.identify.goodness`).
-    fitted : bool
-        False when it was held at its start (not determined, not needed to fit the data).
-    determined : bool
-        The data and the structure of the model determine it individually (rank analysis,
-        :mod:`piezobeam.identify.statistics`); ``stderr`` is given exactly then.
-    interval : tuple of float or None
-        95 % confidence interval (lower, upper), SI; None when not determined.
-    verdict : str
-        Why it is not identified (empty when it is).
+    ``stderr`` and ``interval`` (95 %) are None unless ``determined`` (the rank analysis);
+    ``identifiable`` is the verdict (determined, a fit consistent with the noise, an interval
+    that excludes zero and spans at most a factor 10: :mod:`.goodness`), ``verdict`` why not;
+    ``fitted`` False when held at its start.
     """
 
     name: str
@@ -68,35 +47,20 @@ class Estimate:
 
     @property
     def relative_stderr(self) -> float | None:
-        if self.stderr is None or self.value == 0:
-            return None
-        return abs(self.stderr / self.value)
+        return None if self.stderr is None or self.value == 0 else abs(self.stderr / self.value)
 
     def to_dict(self) -> dict:
         """Plain data (docs/json.md); NaN and inf become None."""
-        return {"value": self.value, "stderr": _num(self.stderr), "start": self.start, "unit": self.unit,
-                "identifiable": self.identifiable, "fitted": self.fitted, "determined": self.determined,
-                "interval_95": None if self.interval is None else [_num(v) for v in self.interval],
-                "status": self.status}
+        return json_value({"value": self.value, "stderr": self.stderr, "start": self.start, "unit": self.unit,
+                           "identifiable": self.identifiable, "fitted": self.fitted, "determined": self.determined,
+                           "interval_95": self.interval, "status": self.status})
 
 
 @dataclass(frozen=True)
 class Combination:
-    """A direction of the scaled parameter space and how well the data fix it.
-
-    Attributes
-    ----------
-    weights : dict
-        name -> weight of the unit vector in x = value / scale coordinates.
-    singular_value : float
-    determined : bool
-        Singular value above the rank tolerance.
-    stderr : float or None
-        Standard error of sum(weight * value / scale) (None for null directions).
-    text : str
-        Weights in words; ``acts_on`` the single-mode coefficients it moves.
-    acts_on : str
-    """
+    """A direction of the scaled parameter space (``weights`` by name, in x = value / scale), its
+    singular value, whether it is ``determined`` (above the rank tolerance) with ``stderr``, and
+    in words: ``text`` the weights, ``acts_on`` the single-mode coefficients it moves."""
 
     weights: dict
     singular_value: float
@@ -114,24 +78,10 @@ class Combination:
 
 @dataclass(frozen=True)
 class Calibration:
-    """The frequency calibration of the linear model.
-
-    Attributes
-    ----------
-    mode : int
-        1-based mode calibrated.
-    model_frequency_hz : float
-        Its natural frequency before calibration.
-    natural_frequency_hz : float
-        After calibration.
-    scale : float
-        s: the stiffness is multiplied by s^2 (realised as E_b, E_c^(0) x s^2, d31^(0) / s^2,
-        d31^(1), d31^(2) adjusted so that gamma0..gamma2 stay).
-    fitted : bool
-        True for ``calibrate_frequency``, False for a given natural frequency.
-    stderr : float or None
-        Of ``natural_frequency_hz`` when fitted.
-    """
+    """The frequency calibration of the linear model: the 1-based ``mode``, its natural frequency
+    before and after (Hz), the scale s (stiffness x s^2, realised as E_b, E_c^(0) x s^2 and
+    d31^(0) / s^2 with gamma0..gamma2 kept), ``fitted`` (else set) and the ``stderr`` of the
+    calibrated frequency when fitted."""
 
     mode: int
     model_frequency_hz: float
@@ -149,55 +99,34 @@ class Calibration:
 
 
 @dataclass(frozen=True, eq=False)
-class FitResult:
-    """Result of :func:`piezobeam.identify.fit`.
+class FitResult(ResultMixin):
+    """Result of :func:`piezobeam.identify.fit`, after scipy's ``OptimizeResult``.
 
     Attributes
     ----------
+    x : ndarray, shape (p,)
+        The value of every parameter asked for, SI, in the order of ``parameters``.
+    success, status, message, nfev, cost
+        Of the least squares (cost 0.5 sum(loss(r^2))); ``nfev`` counts every residual and
+        Jacobian evaluation of all starts and refits.
     parameters : dict
-        name -> :class:`Estimate`, every parameter asked for.
+        name -> :class:`Estimate`.
     correlation : ndarray, shape (p, p)
-        Among ``parameters`` (NaN for those not determined individually).
-    singular_values : ndarray, shape (p,)
-        Of the column-scaled Jacobian (columns per ``scales``).
-    rank : int
-    rank_tolerance : float
-        Singular values above rank_tolerance * s_1 count.
-    scales : dict
-        name -> column scale (SI).
+        NaN for parameters not determined individually.
+    singular_values, rank, rank_tolerance, scales, combinations
+        The identifiability analysis of the column-scaled Jacobian (:mod:`.statistics`):
+        determined directions first, then the null space.
     identifiable : tuple of str
-        Parameters the data identify: the verdict of :class:`Estimate` ``identifiable``
-        (determined, a fit consistent with the noise, a 95 % interval that excludes zero
-        and spans at most a factor 10).
-    combinations : tuple of Combination
-        Determined directions first, then the null space.
+        The names whose :attr:`Estimate.identifiable` verdict holds.
     derived : dict
-        name -> (value, stderr or None, unit) of quantities the parameters combine into:
-        ``gamma2`` (eq. 9) and ``damping_ratio_K`` d_K / (2 sqrt(m_K c_K)) of each mode K.
-    cost : float
-        0.5 sum(loss(r^2)) at the solution.
-    nfev : int
-        Residual evaluations (all starts, refits and Jacobians).
-    success : bool
-    message : str
+        name -> (value, stderr or None, unit): ``gamma2`` (eq. 9), ``damping_ratio_K``.
     residuals : ndarray, shape (N,)
-        Per ``residual_kind``.
-    residual_kind, loss, convention, material : str
+        Per ``residual_kind``; ``predictions`` the model amplitude (m) per curve.
     system : PiezoBeam
         The fitted system.
-    curves : tuple of Curve
-    predictions : tuple of ndarray
-        Model amplitude (m) at each measured point, per curve.
-    calibration : Calibration or None
-    warnings, suggestions : tuple of str
-    start_costs : tuple of float
-        Final cost from each starting point.
-    alternatives : tuple of dict
-        Solutions from other starting points that fit equally well (2 delta cost below the
-        residual variance) but lie elsewhere: the data do not tell them apart.
+    start_costs, alternatives
+        Final cost from each start; other starts' solutions that fit as well but lie elsewhere.
     goodness_of_fit : GoodnessOfFit or None
-        The residual against the stated or estimated noise, and its structure
-        (:mod:`piezobeam.identify.goodness`).
     """
 
     parameters: dict
@@ -227,7 +156,19 @@ class FitResult:
     start_costs: tuple = ()
     alternatives: tuple = ()
     goodness_of_fit: GoodnessOfFit | None = None
-    context: object = field(default=None, repr=False)
+    context: dict | None = field(default=None, repr=False)
+
+    _counters = ("nfev",)
+
+    @property
+    def status(self) -> Status:
+        return Status.of(self.success, Status.NOT_CONVERGED)
+
+    @property
+    def x(self) -> np.ndarray:
+        x = np.array([e.value for e in self.parameters.values()], float)
+        x.setflags(write=False)
+        return x
 
     @property
     def not_identifiable(self) -> tuple:
@@ -245,107 +186,43 @@ class FitResult:
         """Amplitude (m) the fitted system predicts at the points of ``curve``."""
         return self.validate(curve).prediction
 
-    def validate(self, curve: Curve) -> "Validation":
-        """Predict another measured curve with the fitted system (e.g. the Fig. 4 backbone)."""
+    def validate(self, curve: Curve) -> Validation:
+        """:func:`piezobeam.identify.validate` of the fitted system, on the fit's modes."""
         from .validate import validate
 
-        ctx = self.context
-        return validate(self.system, curve, material=self.material,
-                        modal=None if ctx is None else ctx.get("modal"),
-                        solver=None if ctx is None else ctx.get("solver"))
+        ctx = self.context or {}
+        return validate(self.system, curve, material=self.material, modal=ctx.get("modal"),
+                        solver=ctx.get("solver"))
 
-    def to_dict(self) -> dict:
-        """Plain data (docs/identification.md); NaN and inf become None."""
-        def corr(v):
-            return [[_num(x) for x in row] for row in np.asarray(v)]
-        return {
-            "parameters": {n: e.to_dict() for n, e in self.parameters.items()},
-            "correlation": corr(self.correlation),
-            "identifiable": list(self.identifiable),
-            "not_identifiable": list(self.not_identifiable),
+    def to_dict(self) -> dict[str, Any]:
+        """Plain data (docs/identification.md section 7); NaN and inf become None."""
+        rms = np.sqrt(np.mean(self.residuals**2)) if self.residuals.size else None
+        return json_value({
+            "parameters": self.parameters, "correlation": self.correlation,
+            "identifiable": self.identifiable, "not_identifiable": self.not_identifiable,
             "combinations": [c.describe() for c in self.combinations],
-            "derived": {n: {"value": _num(v), "stderr": _num(e), "unit": u}
-                        for n, (v, e, u) in self.derived.items()},
-            "singular_values": [_num(s) for s in self.singular_values],
-            "rank": self.rank, "rank_tolerance": self.rank_tolerance,
-            "scales": {n: _num(v) for n, v in self.scales.items()},
-            "cost": _num(self.cost), "nfev": int(self.nfev), "success": bool(self.success),
-            "message": self.message, "convention": self.convention, "material": self.material,
-            "residuals": self.residual_kind, "loss": self.loss,
-            "rms_residual": _num(np.sqrt(np.mean(self.residuals**2))) if self.residuals.size else None,
-            "calibration": None if self.calibration is None else {
-                k: (_num(v) if isinstance(v, float) else v) for k, v in vars(self.calibration).items()},
-            "warnings": list(self.warnings), "suggestions": list(self.suggestions),
-            "start_costs": [_num(c) for c in self.start_costs],
+            "derived": {n: {"value": v, "stderr": e, "unit": u} for n, (v, e, u) in self.derived.items()},
+            "singular_values": self.singular_values, "rank": self.rank, "rank_tolerance": self.rank_tolerance,
+            "scales": self.scales, "cost": self.cost, "nfev": self.nfev, "success": self.success,
+            "status": self.status, "message": self.message, "convention": self.convention,
+            "material": self.material, "residuals": self.residual_kind, "loss": self.loss, "rms_residual": rms,
+            "calibration": None if self.calibration is None else vars(self.calibration),
+            "warnings": self.warnings, "suggestions": self.suggestions, "start_costs": self.start_costs,
             "alternatives": [dict(a) for a in self.alternatives],
-            "curves": [{"name": c.name, "kind": c.kind, "points": len(c), "source": c.source}
-                       for c in self.curves],
-            "goodness_of_fit": None if self.goodness_of_fit is None else self.goodness_of_fit.to_dict(),
-        }
+            "curves": [{"name": c.name, "kind": c.kind, "points": len(c), "source": c.source} for c in self.curves],
+            "goodness_of_fit": self.goodness_of_fit})
 
     def to_json(self, indent: int = 2) -> str:
         return json.dumps(self.to_dict(), indent=indent)
 
-    def summary(self) -> str:
-        """A readable report (the CLI prints it)."""
-        from .text import summary
+    def plot(self, ax: Any = None) -> Any:
+        """The residuals of every curve against its swept quantity; returns the Axes."""
+        from .plots import plot_residuals
 
-        return summary(self)
+        return plot_residuals(self, ax)
 
-    def plot(self, fig=None):
-        """Data against the fitted model, and the residuals.
-
-        Returns
-        -------
-        matplotlib.figure.Figure
-        """
+    def plot_overview(self, fig: Any = None) -> Any:
+        """Data against the fitted model, one panel per curve, above the residuals; the Figure."""
         from .plots import plot_fit
 
         return plot_fit(self, fig)
-
-
-@dataclass(frozen=True, eq=False)
-class Validation:
-    """A measured curve against the prediction of a (fitted) system.
-
-    Attributes
-    ----------
-    curve : Curve
-    prediction : ndarray, shape (n,)
-        Model amplitude (m) at the measured points.
-    mode : int
-        1-based mode used.
-    model_voltage, model_abscissa, model_amplitude : ndarray
-        The model on a fine grid for drawing (all branches, shape (M, B)).
-    model_stable : ndarray of bool, shape (M, B)
-    """
-
-    curve: Curve
-    prediction: np.ndarray
-    mode: int
-    model_abscissa: np.ndarray
-    model_amplitude: np.ndarray
-    model_stable: np.ndarray
-
-    @property
-    def relative_error(self) -> np.ndarray:
-        """(prediction - data) / data, shape (n,)."""
-        with np.errstate(divide="ignore", invalid="ignore"):
-            return (self.prediction - self.curve.amplitude) / self.curve.amplitude
-
-    @property
-    def rms_relative_error(self) -> float:
-        e = self.relative_error
-        e = e[np.isfinite(e)]
-        return float(np.sqrt(np.mean(e**2))) if e.size else float("nan")
-
-    def plot(self, ax=None):
-        """Prediction against data.
-
-        Returns
-        -------
-        matplotlib.axes.Axes
-        """
-        from .plots import plot_validation
-
-        return plot_validation(self, ax)

@@ -23,129 +23,61 @@ dimensionless coordinates x = v / scale of :mod:`piezobeam.identify.parameters`:
 
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
-from typing import Callable, Mapping
 
 import numpy as np
 
+from ..errors import PiezobeamError
+
 __all__ = ["central_jacobian", "pseudo_covariance", "Subspaces", "subspaces", "irls_weights",
-           "independent_set", "RobustLoss", "ROBUST_LOSSES", "robust_loss"]
+           "independent_set", "ROBUST_LOSSES", "check_loss"]
 
 NULL_COMPONENT = 1e-3  # largest null-space component of a parameter counted as determined
 NO_EFFECT = 1e-9  # column norm below which a parameter does not move the residuals
 
 
-def central_jacobian(fun, x, lower, upper, step=1e-5):
-    """dfun/dx by central differences (one-sided at a bound).
-
-    Parameters
-    ----------
-    fun : callable
-        x (p,) -> ndarray (n,).
-    x, lower, upper : ndarray, shape (p,)
-    step : float or ndarray, shape (p,)
-        Relative step: h_i = step_i max(1, |x_i|).
-
-    Returns
-    -------
-    ndarray, shape (n, p)
-    """
+def central_jacobian(fun, x, lower=None, upper=None, step=1e-5) -> np.ndarray:
+    """dfun/dx (n, p) by central differences, one-sided at a bound; the package's one difference
+    quotient.  ``step`` (scalar or (p,)) is relative: h_i = step_i max(1, |x_i|)."""
     x = np.asarray(x, float)
+    lower = np.full(x.size, -np.inf) if lower is None else lower
+    upper = np.full(x.size, np.inf) if upper is None else upper
     steps = np.broadcast_to(np.asarray(step, float), x.shape)
-    f0 = np.asarray(fun(x), float)
-    J = np.empty((f0.size, x.size))
+    columns = []
     for i in range(x.size):
         h = steps[i] * max(1.0, abs(x[i]))
         up, down = x.copy(), x.copy()
-        up[i] = min(x[i] + h, upper[i])
-        down[i] = max(x[i] - h, lower[i])
-        if up[i] == down[i]:
-            J[:, i] = 0.0
-            continue
-        J[:, i] = (np.asarray(fun(up)) - np.asarray(fun(down))) / (up[i] - down[i])
-    return J
+        up[i], down[i] = min(x[i] + h, upper[i]), max(x[i] - h, lower[i])
+        width = up[i] - down[i]
+        columns.append((np.asarray(fun(up), float) - np.asarray(fun(down), float)) / width if width else None)
+    n = next((c.size for c in columns if c is not None), np.asarray(fun(x)).size if x.size else 0)
+    return np.stack([np.zeros(n) if c is None else c for c in columns], axis=1) if columns else np.zeros((n, 0))
 
 
-@dataclass(frozen=True)
-class RobustLoss:
-    """One of scipy's robust losses rho(z), z = (r / f_scale)^2.
-
-    Attributes
-    ----------
-    name : str
-        As :func:`scipy.optimize.least_squares` names it.
-    derivative : callable
-        rho'(z), elementwise: the IRLS weight of a residual.
-    """
-
-    name: str
-    derivative: Callable[[np.ndarray], np.ndarray]
-
-    def weights(self, residuals, f_scale: float) -> np.ndarray:
-        """rho'(z) at z = (r / f_scale)^2, shape (n,)."""
-        return self.derivative((np.asarray(residuals) / f_scale) ** 2)
+#: rho'(z) of every robust loss of scipy's least_squares, z = (r / f_scale)^2: the IRLS weight.
+ROBUST_LOSSES: Mapping[str, Callable[[np.ndarray], np.ndarray]] = MappingProxyType({
+    "linear": np.ones_like, "soft_l1": lambda z: 1.0 / np.sqrt(1.0 + z),
+    "huber": lambda z: np.where(z <= 1.0, 1.0, 1.0 / np.sqrt(np.maximum(z, 1.0))),
+    "cauchy": lambda z: 1.0 / (1.0 + z), "arctan": lambda z: 1.0 / (1.0 + z * z)})
 
 
-def _linear(z):
-    return np.ones_like(z)
-
-
-def _soft_l1(z):
-    return 1.0 / np.sqrt(1.0 + z)
-
-
-def _huber(z):
-    return np.where(z <= 1.0, 1.0, 1.0 / np.sqrt(np.maximum(z, 1.0)))
-
-
-def _cauchy(z):
-    return 1.0 / (1.0 + z)
-
-
-def _arctan(z):
-    return 1.0 / (1.0 + z * z)
-
-
-#: Loss name -> RobustLoss, for every loss of scipy's least_squares.
-ROBUST_LOSSES: Mapping[str, RobustLoss] = MappingProxyType({
-    loss.name: loss for loss in (RobustLoss("linear", _linear), RobustLoss("soft_l1", _soft_l1),
-                                 RobustLoss("huber", _huber), RobustLoss("cauchy", _cauchy),
-                                 RobustLoss("arctan", _arctan))})
-
-
-def robust_loss(name: str) -> RobustLoss:
-    """The RobustLoss called ``name``.
-
-    Raises
-    ------
-    ValueError
-        For an unknown name.
-    """
-    try:
-        return ROBUST_LOSSES[name]
-    except (KeyError, TypeError):
-        raise ValueError(f"unknown loss {name!r}; expected one of {', '.join(ROBUST_LOSSES)}") from None
+def check_loss(name: str) -> str:
+    """``name`` if it is a loss of :data:`ROBUST_LOSSES`, else PiezobeamError."""
+    if not isinstance(name, str) or name not in ROBUST_LOSSES:
+        raise PiezobeamError(f"unknown loss {name!r}; expected one of {', '.join(ROBUST_LOSSES)}")
+    return name
 
 
 def irls_weights(residuals, loss: str, f_scale: float) -> np.ndarray:
-    """rho'(z) of scipy's robust loss called ``loss`` at z = (r / f_scale)^2, shape (n,)."""
-    return robust_loss(loss).weights(residuals, f_scale)
+    """rho'(z) of the loss called ``loss`` at z = (r / f_scale)^2, shape (n,)."""
+    return ROBUST_LOSSES[check_loss(loss)]((np.asarray(residuals, float) / f_scale) ** 2)
 
 
-def pseudo_covariance(data: "Subspaces", sigma2: float) -> np.ndarray:
-    """sigma^2 D V_r^T S_r^-2 V_r D: the covariance of x on the determined directions.
-
-    Parameters
-    ----------
-    data : Subspaces
-        Of the (weighted) residual Jacobian.
-    sigma2 : float
-        Residual variance.
-
-    Returns
-    -------
-    ndarray, shape (p, p)
+def pseudo_covariance(data: Subspaces, sigma2: float) -> np.ndarray:
+    """sigma^2 D V_r^T S_r^-2 V_r D (p, p): the covariance of x on the determined directions of
+    the (weighted) residual Jacobian analysed in ``data``.
     """
     r = data.rank
     p = data.vectors.shape[1]
@@ -157,21 +89,11 @@ def pseudo_covariance(data: "Subspaces", sigma2: float) -> np.ndarray:
 
 @dataclass(frozen=True, eq=False)
 class Subspaces:
-    """Singular-value analysis of a Jacobian with columns scaled to unit length.
+    """Singular-value analysis of a Jacobian with columns scaled to unit length (module docstring).
 
-    Attributes
-    ----------
-    singular_values : ndarray, shape (p,)
-        Of J D, D = diag(1 / |J_i|) (zero for columns without effect).
-    vectors : ndarray, shape (p, p)
-        Right singular vectors of J D as rows, in the order of ``singular_values``.
-    column_norms : ndarray, shape (p,)
-        |J_i|, the change of the residuals per unit of x_i.
-    rank : int
-    rtol : float
-        Singular values above rtol * s_1 count.
-    null_component : ndarray, shape (p,)
-        Norm of each parameter's unit vector projected on the null space.
+    ``singular_values`` of J D, D = diag(1 / |J_i|) (zero for columns without effect), with the
+    right singular ``vectors`` as rows; ``column_norms`` |J_i|; ``null_component`` the norm of
+    each parameter's unit vector projected on the null space.
     """
 
     singular_values: np.ndarray
@@ -188,7 +110,7 @@ class Subspaces:
 
     @property
     def null_space(self) -> np.ndarray:
-        """Null-space basis as rows (in the column-scaled coordinates), shape (p - rank, p)."""
+        """Null-space basis as rows (column-scaled coordinates), shape (p - rank, p)."""
         return self.vectors[self.rank:]
 
     @property
@@ -199,10 +121,8 @@ class Subspaces:
 
 
 def subspaces(J, rtol: float, atol: float = NO_EFFECT) -> Subspaces:
-    """SVD, numerical rank and null-space components of J (n, p), columns scaled to unit length.
-
-    Columns with |J_i| <= atol (the residuals do not move when x_i changes by one unit of
-    its scale) are null directions by themselves.
+    """SVD, numerical rank and null-space components of J (n, p), columns scaled to unit length;
+    a column with |J_i| <= atol is a null direction by itself.
     """
     J = np.asarray(J, float)
     p = J.shape[1]
@@ -230,11 +150,8 @@ def subspaces(J, rtol: float, atol: float = NO_EFFECT) -> Subspaces:
 
 
 def independent_set(J, names, priority, rtol: float, required=(), atol: float = NO_EFFECT) -> list[str]:
-    """A largest set of columns of J of full numerical rank, chosen greedily.
-
-    Columns are scaled to unit length (those without effect are never chosen).
-    ``required`` names are taken first, then the others in ``priority`` order; a column is
-    added when it raises the rank of the chosen set.
+    """A largest set of columns of J of full numerical rank, chosen greedily (unit-length columns,
+    those without effect never): ``required`` first, then in ``priority`` order.
     """
     J = np.asarray(J, float)
     norms = np.linalg.norm(J, axis=0)

@@ -2,13 +2,17 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
+from .core import covariance, estimates
 from .explain import describe, suggestions
 from .goodness import GoodnessOfFit, goodness_of_fit, interval_quantile
-from .parameters import FREQUENCY_SCALE
-from .result import Combination, FitResult
-from .statistics import pseudo_covariance, subspaces
+from .parameters import FREQUENCY_SCALE, UNITS
+from .problem import Problem
+from .result import Calibration, Combination, FitResult
+from .statistics import central_jacobian, irls_weights, subspaces
 
 __all__ = ["summarise"]
 
@@ -28,33 +32,25 @@ def summarise(run, sub, best, x_full, rtol, cal_mode, calibrated, start_costs,
     others : sequence of (ndarray, float)
         Solutions (full-space x) and costs of the other starting points.
     """
-    from .fit import calibration, estimates, structural_rows
-
     problem, space = run.problem, run.space
     fun = run.residual_function(space)
     J = run.jacobian_function(space)(x_full)
     r = fun(x_full)
-    w = run.loss.weights(r, run.f_scale)
-    Jw, rw = J * np.sqrt(w)[:, None], r * np.sqrt(w)
-    data = subspaces(Jw, rtol)
-    rows, labels = structural_rows(problem, space, x_full)
-    structural = subspaces(rows, 1e-8)
-    determined = data.determined & structural.determined
+    w = np.sqrt(irls_weights(r, run.loss, run.f_scale))
+    rw = r * w
+    structural = subspaces(problem.structural_rows(space, x_full)[0], 1e-8).determined
+    stats = covariance(J * w[:, None], rw, rtol, None if run.noise is None else run.noise**2, structural)
+    data, cov, sigma2, determined = stats.data, stats.matrix, stats.sigma2, stats.determined
     gof = _goodness(problem, rw, data.rank, run.noise)
-    if run.noise is not None:
-        sigma2 = run.noise**2
-    else:
-        sigma2 = float(rw @ rw) / max(r.size - data.rank, 1)
-    cov = pseudo_covariance(data, sigma2)
-    stderr_x = np.sqrt(np.maximum(np.diag(cov), 0.0))
     values = space.values(x_full)
     fitted = np.array([n in sub.names or not np.isclose(v, v0, rtol=1e-12, atol=0)
                        for n, v, v0 in zip(space.names, x_full * space.scale, space.start)])
     quantile = interval_quantile(r.size - data.rank, run.noise is not None)
-    params = estimates(space, values, space.fitted_material(values), stderr_x, determined, fitted,
-                       quantile, gof.consistent)
+    params = estimates(space.names, [UNITS[n] for n in space.names], [values[n] for n in space.names],
+                       space.start, stats.stderr * space.scale, determined, fitted, quantile, gof.consistent)
     identifiable = np.array([params[n].identifiable for n in space.names])
-    combos = _combinations(data, space, *structural_rows(problem, space, x_full, generic=False), sigma2)
+    rows_at, labels_at = problem.structural_rows(space, x_full, generic=False)
+    combos = _combinations(data, space, rows_at, labels_at, sigma2)
     derived = _derived(problem, space, x_full, data, cov)
     fitted_system = space.system_at(values)
     s_err = params[FREQUENCY_SCALE].stderr if FREQUENCY_SCALE in params else None
@@ -64,14 +60,14 @@ def summarise(run, sub, best, x_full, rtol, cal_mode, calibrated, start_costs,
     alternatives = _alternatives(space, x_full, float(best.cost), others, sigma2)
     result = FitResult(
         parameters=params,
-        correlation=_correlation(cov, determined),
+        correlation=stats.correlation,
         singular_values=data.singular_values, rank=data.rank, rank_tolerance=rtol,
         scales=dict(zip(space.names, space.scale)),
         identifiable=tuple(n for n, ok in zip(space.names, identifiable) if ok),
         combinations=combos, derived=derived,
         cost=float(best.cost), nfev=int(run.nfev), success=bool(best.success),
         message=str(best.message), residuals=r, residual_kind=problem.residual_kind,
-        loss=run.loss.name, convention=problem.system.convention, material=problem.material,
+        loss=run.loss, convention=problem.system.convention, material=problem.material,
         system=fitted_system, curves=problem.curves, predictions=predictions,
         calibration=cal,
         warnings=tuple(_warnings(params, names_bad, predictions, best, cov, determined, space)
@@ -132,15 +128,6 @@ def _verdict_suggestions(params, gof) -> list[str]:
     return out
 
 
-def _correlation(cov, identifiable) -> np.ndarray:
-    p = cov.shape[0]
-    out = np.full((p, p), np.nan)
-    d = np.sqrt(np.maximum(np.diag(cov), 1e-300))
-    idx = np.flatnonzero(identifiable)
-    out[np.ix_(idx, idx)] = cov[np.ix_(idx, idx)] / np.outer(d[idx], d[idx])
-    return out
-
-
 def _combinations(data, space, rows, labels, sigma2) -> tuple:
     """Right singular vectors in the column-scaled coordinates x_j |J_j| (module statistics).
 
@@ -169,7 +156,7 @@ def _derived(problem, space, x, data, cov) -> dict:
     Each is a function q(x); its standard error is sqrt(grad^T cov grad) when grad has no
     component in the null space, else None.
     """
-    funcs = {}
+    funcs: dict[str, tuple[str, Callable]] = {}
     if any(n in space.names for n in ("youngs_modulus_1", "youngs_modulus_2", "d31_1", "d31_2")):
         funcs["gamma2"] = ("Pa m/V", lambda v: space.fitted_material(v).gamma2)
     if any(n in space.names for n in ("alpha", "beta", FREQUENCY_SCALE)):
@@ -179,7 +166,7 @@ def _derived(problem, space, x, data, cov) -> dict:
     inverse = np.where(data.column_norms > 0, data.column_scale, 1.0)
     for name, (unit, q) in funcs.items():
         value = float(q(space.values(x)))
-        grad = _gradient(lambda xx: q(space.values(xx)), x, value)
+        grad = central_jacobian(lambda xx, q=q: np.atleast_1d(q(space.values(xx))), x, step=1e-6)[0]
         scaled = grad * inverse
         size = np.linalg.norm(scaled)
         null = data.null_space
@@ -195,17 +182,6 @@ def _zeta(problem, space, values, k) -> float:
     return co["d"][i] / (2.0 * np.sqrt(co["m"][i] * co["c"][i]))
 
 
-def _gradient(f, x, f0, h=1e-6) -> np.ndarray:
-    g = np.zeros(x.size)
-    for i in range(x.size):
-        step = h * max(1.0, abs(x[i]))
-        up, down = x.copy(), x.copy()
-        up[i] += step
-        down[i] -= step
-        g[i] = (f(up) - f(down)) / (2 * step)
-    return g
-
-
 def _alternatives(space, x, cost, others, sigma2) -> list[dict]:
     """Other starts' solutions that fit as well (2 delta cost < sigma^2) but lie elsewhere."""
     found: list[np.ndarray] = []
@@ -213,9 +189,9 @@ def _alternatives(space, x, cost, others, sigma2) -> list[dict]:
     for xo, c in others:
         if not np.isfinite(c) or 2 * (c - cost) > sigma2 + 1e-10 * cost + 1e-30:
             continue
-        if np.linalg.norm(xo - x) <= 1e-3 * max(1.0, np.linalg.norm(x)):
+        if np.linalg.norm(xo - x) <= 1e-3 * max(1.0, float(np.linalg.norm(x))):
             continue
-        if any(np.linalg.norm(xo - f) <= 1e-3 * max(1.0, np.linalg.norm(f)) for f in found):
+        if any(np.linalg.norm(xo - f) <= 1e-3 * max(1.0, float(np.linalg.norm(f))) for f in found):
             continue
         found.append(xo)
         values = space.values(xo)
@@ -265,3 +241,13 @@ def _warnings(params, bad, predictions, best, cov, identifiable, space) -> list[
                 out.append(f"{space.names[a]} and {space.names[b]} are strongly correlated "
                            f"(correlation {rho:+.4f}): the data fix mainly a combination")
     return out
+
+
+def calibration(problem: Problem, cal_mode, s_fit, stderr_s, calibrated) -> Calibration | None:
+    """The Calibration record, or None when the frequency was not calibrated."""
+    if not calibrated and problem.frequency_scale == 1.0:
+        return None
+    f0 = problem.natural_frequency(cal_mode) / problem.frequency_scale / (2 * np.pi)
+    total = problem.frequency_scale * s_fit
+    err = None if stderr_s is None else stderr_s * problem.frequency_scale * f0
+    return Calibration(cal_mode + 1, f0, f0 * total, total, bool(calibrated), err)

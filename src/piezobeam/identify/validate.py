@@ -2,15 +2,63 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from ..system import PiezoBeam
 from .coefficients import nonlinear_scalars
 from .data import Curve
 from .problem import Problem
-from .result import Validation
 
-__all__ = ["validate", "predict", "model_coefficients"]
+__all__ = ["Validation", "validate", "predict", "model_coefficients"]
+
+
+@dataclass(frozen=True, eq=False)
+class Validation:
+    """A measured curve against the prediction of a (fitted) system.
+
+    Attributes
+    ----------
+    curve : Curve
+    prediction : ndarray, shape (n,)
+        Model amplitude (m) at the measured points.
+    mode : int
+        1-based mode used.
+    model_voltage, model_abscissa, model_amplitude : ndarray
+        The model on a fine grid for drawing (all branches, shape (M, B)).
+    model_stable : ndarray of bool, shape (M, B)
+    """
+
+    curve: Curve
+    prediction: np.ndarray
+    mode: int
+    model_abscissa: np.ndarray
+    model_amplitude: np.ndarray
+    model_stable: np.ndarray
+
+    @property
+    def relative_error(self) -> np.ndarray:
+        """(prediction - data) / data, shape (n,)."""
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return (self.prediction - self.curve.amplitude) / self.curve.amplitude
+
+    @property
+    def rms_relative_error(self) -> float:
+        e = self.relative_error
+        e = e[np.isfinite(e)]
+        return float(np.sqrt(np.mean(e**2))) if e.size else float("nan")
+
+    def plot(self, ax=None):
+        """Prediction against data.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+        """
+        from .plots import plot_validation
+
+        return plot_validation(self, ax)
 
 
 def _covers(modal, curve: Curve) -> bool:
