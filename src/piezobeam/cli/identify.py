@@ -8,7 +8,7 @@ import click
 
 from ..errors import PiezobeamError
 from ..identify import LOSSES, PARAMETERS, RESIDUALS, explain, fit, read_measurements
-from ..identify.parameters import check_names
+from ..identify.parameters import QUANTITIES, check_names
 from ..identify.problem import check_points
 from ..system import dumps
 from ..system.units import to_si
@@ -162,10 +162,6 @@ def _joint(manifest, names, separate, start_text, calibrate, starts, seed, conve
         click.echo(value.summary())
 
 
-_KINDS = {"youngs_modulus_1": "pressure", "youngs_modulus_2": "pressure", "d31_1": "d31",
-          "d31_2": "d31", "alpha": "rate", "beta": "time"}
-
-
 def _starts(text, option="--start", allow_labels=False):
     """``name=value,...`` -> dict of SI values (values may carry units); errors name ``option``.
 
@@ -181,7 +177,7 @@ def _starts(text, option="--start", allow_labels=False):
         base = name.split("[", 1)[0] if allow_labels else name
         check_names([base])
         try:
-            out[name] = to_si(value.strip().strip("'\""), _KINDS[base])
+            out[name] = to_si(value.strip().strip("'\""), QUANTITIES[base][1])
         except ValueError as err:
             raise PiezobeamError(f"{option}: {name}: {err}") from None
     return out

@@ -27,23 +27,18 @@ class Candidate:
 
     Attributes
     ----------
-    name : str
     shift : float
-        m; every bottom-face layer moved by ``shift`` along the beam against the top one
-        (a patch on both faces becomes two).
-    one_sided : bool
-        Keep only the top-face layers.
+        m; every bottom-face layer moved along the beam against the top one (a patch on both
+        faces becomes two); ``one_sided`` keeps only the top-face layers.
     mode : int
         1-based mode excited.
     point : float or None
         Measurement point, m (default the system's, else 0.925 L).
     voltages : tuple of float
-        Voltage amplitudes U0, V, stepped up at every frequency.
-    frequency_ratios : tuple of float
-        Excitation frequencies as ratios to the candidate layout's natural frequency of
-        ``mode`` (ignored when ``frequencies_hz`` is given).
-    frequencies_hz : tuple of float or None
-        Absolute excitation frequencies, Hz.
+        U0, V, stepped up at every frequency.
+    frequency_ratios, frequencies_hz : tuple of float
+        Excitation frequencies as ratios to the layout's natural frequency of ``mode``, or
+        absolute (Hz; then the ratios are ignored).
     record : tuple of str
         Any of :data:`RECORDS`.
     """
@@ -86,13 +81,8 @@ class Candidate:
 
 
 def layout(system: PiezoBeam, candidate: Candidate) -> PiezoBeam:
-    """The system with the candidate's layout (shifted bottom layers, or top layers only).
-
-    Raises
-    ------
-    PiezobeamError
-        A shift without bottom-face layers, a shifted layer off the beam, or a one-sided
-        layout without top-face layers.
+    """The system with the candidate's layout; PiezobeamError for a shift without bottom-face
+    layers or off the beam, or a one-sided layout without top-face layers.
     """
     if not candidate.shift and not candidate.one_sided:
         return system
@@ -145,17 +135,10 @@ _CANDIDATE_KEYS = {"name": str, "shift_mm": float, "one_sided": bool, "mode": in
 
 
 def read_candidates(path) -> tuple[Candidate, ...]:
-    """Candidates from a TOML file: ``[defaults]`` and one ``[[candidate]]`` table each.
-
-    Keys (every one optional but ``name``): ``shift_mm``, ``one_sided``, ``mode`` (1-based),
-    ``point_mm``, ``voltages_V``, ``frequency_ratios`` (to the layout's natural frequency) or
-    ``frequencies_Hz``, ``record`` (some of :data:`RECORDS`).  ``[defaults]`` holds the same
-    keys for every candidate.
-
-    Raises
-    ------
-    PiezobeamError
-        ``FILE: candidate[i].KEY: ...`` for an unknown key or a value of the wrong type.
+    """Candidates from a TOML file: ``[defaults]`` and one ``[[candidate]]`` table each, with the
+    keys ``name`` (required), ``shift_mm``, ``one_sided``, ``mode``, ``point_mm``, ``voltages_V``,
+    ``frequency_ratios`` or ``frequencies_Hz``, ``record``; PiezobeamError ``FILE:
+    candidate[i].KEY: ...``.
     """
     import tomllib
     from pathlib import Path

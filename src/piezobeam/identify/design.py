@@ -1,31 +1,15 @@
 """Which experiment determines which parameter: ranking candidates by expected standard errors.
 
-For a candidate experiment (a patch layout, a mode, a measurement point, voltages,
-frequencies, the harmonics recorded) the observations y(x) are predicted at the nominal
-parameters by the multi-harmonic balance (:mod:`piezobeam.mhb`) of the single-mode equation
-(26) with every term, q p^2 and h p U included, so that the mean and the 2 Omega harmonic of
-an asymmetric layout are resolved.  With the measurement noise sigma_i of each observation
-the Fisher information of the named parameters is
-
-    F = J^T W J,   J = dy/dx,   W = diag(1 / sigma_i^2),
-
-x the dimensionless parameters of :class:`~piezobeam.identify.parameters.ParameterSpace`
-(the same scales as the fit).  J is taken by the fit's
-:func:`~piezobeam.identify.statistics.central_jacobian` and F is analysed by the fit's
-:func:`~piezobeam.identify.statistics.subspaces` and
-:func:`~piezobeam.identify.statistics.pseudo_covariance`: the expected standard errors are
-those a fit of these data would report, parameters in the null space of F get none
-(``inf``: this experiment cannot determine them at all).
-
-Noise of one recorded harmonic component: sigma = sqrt(floor^2 + (relative |H_k|)^2), an
-absolute floor (m) and a relative error (a vibrometer's gain), per component (cos and sin
-of a harmonic recorded with its phase; its amplitude otherwise; the mean).  A phase is
-sigma / |H_1| rad.
-
-Candidates are ranked by the largest relative standard error sigma_j / |theta_j| of the named
-parameters (theta_j the nominal value, or the parameter's natural scale where the nominal
-value is zero): the first candidate is the one whose least well determined parameter is
-best determined.
+A candidate's observations y(x) (a layout, mode, point, voltages, frequencies, the harmonics
+recorded) are predicted at the nominal parameters by the multi-harmonic balance of eq. (26)
+with every term (so the mean and 2 Omega of an asymmetric layout are resolved).  The Fisher
+information F = J^T W J, J = dy/dx by :func:`.statistics.central_jacobian` in the fit's
+dimensionless x, W = diag(1 / sigma_i^2), is analysed as the fit's Jacobian is
+(:func:`.core.covariance`): the expected standard errors are those a fit of these data would
+report, ``inf`` in the null space.  sigma of a harmonic component = sqrt(floor^2 +
+(relative |H_k|)^2) (cos and sin with the phase recorded, else the amplitude; a phase is
+sigma / |H_1| rad).  Candidates rank by their largest relative standard error (against the
+nominal value, or the natural scale where it is zero).
 """
 
 from __future__ import annotations
@@ -39,46 +23,29 @@ from ..errors import PiezobeamError, SolverError
 from ..system import PiezoBeam
 from .candidates import RECORDS, Candidate, default_candidates, layout, read_candidates
 from .coefficients import CoefficientTemplates
+from .core import covariance
+from .experiments import newton
 from .observations import readonly as _ro
-from .parameters import UNITS, ParameterSpace, check_names, with_value
+from .parameters import UNITS, ParameterSpace, balanced_scales, check_names, with_value
 from .problem import fitted_material_name
-from .statistics import central_jacobian, pseudo_covariance, subspaces
+from .statistics import central_jacobian
 
-__all__ = ["balanced_scales", "Candidate", "CandidateScore", "DesignResult", "design_experiment", "default_candidates",
+__all__ = ["Candidate", "CandidateScore", "DesignResult", "design_experiment", "default_candidates",
            "read_candidates", "RECORDS", "layout"]
 
-_NEWTON_TOL = 1e-11
 _NEWTON_MAX = 40
 _FD_STEP = 1e-5
 
 
 @dataclass(frozen=True, eq=False)
 class CandidateScore:
-    """Expected standard errors of one candidate.
+    """Expected standard errors of one candidate (module docstring).
 
-    Attributes
-    ----------
-    candidate : Candidate
-    stderr : mapping
-        name -> expected standard error, SI (inf: not determined by this experiment).
-    relative : mapping
-        name -> stderr / |nominal| (nominal replaced by the natural scale where it is zero).
-    nominal : mapping
-        name -> nominal value, SI.
-    observations : int
-        Number of recorded scalars.
-    singular_values : ndarray, shape (p,)
-        Of the noise-weighted, column-scaled Jacobian.
-    rank : int
-    natural_frequency_hz : float
-        Of the candidate's layout and mode.
-    peak_strain : float
-        Largest ceramic strain of the states, estimated from the fundamental.
-    prediction : ndarray, shape (observations,)
-        The recorded scalars at the nominal parameters (per state: |H_1|, then the phase,
-        the mean, 2 and 3 Omega as recorded), m or rad.
-    success : bool
-    message : str
+    ``stderr``, ``relative`` (to |``nominal``|, or the natural scale where it is zero) and
+    ``nominal`` by name, SI (inf: not determined by this experiment); ``singular_values`` and
+    ``rank`` of the weighted, column-scaled Jacobian; ``peak_strain`` estimated from the
+    fundamental; ``prediction`` the recorded scalars at the nominal parameters (per state
+    |H_1|, then the phase, mean, 2 and 3 Omega as recorded), m or rad.
     """
 
     candidate: Candidate
@@ -112,23 +79,9 @@ class CandidateScore:
 
 @dataclass(frozen=True, eq=False)
 class DesignResult:
-    """Result of :func:`design_experiment`: candidates ranked best first.
-
-    Attributes
-    ----------
-    names : tuple of str
-        Parameters to be determined.
-    scores : tuple of CandidateScore
-        Best first (smallest largest relative standard error).
-    noise, noise_floor : float
-        Relative error and absolute floor (m) of a recorded harmonic component.
-    harmonics : int
-        H of the balance.
-    success : bool
-        Every candidate was computed.
-    message : str
-    nfev : int
-        Balance solves (Newton runs) over all candidates.
+    """Result of :func:`design_experiment`: ``scores`` best first (smallest largest relative
+    standard error), ``best`` the best candidate per name; ``noise``, ``noise_floor`` (m) of a
+    recorded harmonic component, ``harmonics`` H; ``nfev`` Newton runs over all candidates.
     """
 
     names: tuple
@@ -213,23 +166,18 @@ def design_experiment(system: PiezoBeam, names, *, candidates=None, noise: float
     system : PiezoBeam
         Nominal parameters, the layout candidates start from, the convention.
     names : sequence of str or str
-        Parameters to determine (as :func:`~piezobeam.identify.fit`); the others are held.
+        Parameters to determine (as for :func:`~piezobeam.identify.fit`); the others are held.
     candidates : sequence of Candidate, optional
         Default :func:`default_candidates`.
-    noise : float
-        Relative standard deviation of a recorded harmonic component (0.01 = 1 %).
-    noise_floor : float
-        Absolute standard deviation of a recorded harmonic component, m.
+    noise, noise_floor : float
+        Relative and absolute (m) standard deviation of a recorded harmonic component.
     nominal : dict, optional
-        name -> value (SI) of any identifiable parameter, replacing the system's: the point
-        the information is computed at (Table 2's E_c^(1), d31^(1) are no such point for an
-        asymmetric layout: docs/identification.md).
+        name -> value (SI) replacing the system's: where the information is computed (Table 2's
+        E_c^(1), d31^(1) are no such point for an asymmetric layout: docs/identification.md).
     material : str, optional
         Default the only piezoelectric material.
-    harmonics : int
-        H of the multi-harmonic balance (>= 3 resolves 2 and 3 Omega).
-    rtol : float
-        Rank tolerance of the Fisher analysis (as the fit's).
+    harmonics, rtol : int, float
+        H of the balance (>= 3 resolves 2 and 3 Omega); the rank tolerance (as the fit's).
 
     Returns
     -------
@@ -330,39 +278,14 @@ def _score(system, material, names, cand, noise, floor, H, rtol, counter) -> Can
                       strain)
     lo, hi = space.x_bounds
     J = central_jacobian(lambda x: experiment.observe(space, x), space.x0, lo, hi, step=_FD_STEP)
-    Jw = J / sigma[:, None]
-    data = subspaces(Jw, rtol)
-    cov = pseudo_covariance(data, 1.0)
-    stderr, relative, nominal = {}, {}, {}
-    for i, n in enumerate(space.names):
-        value = float(space.start[i])
-        se = float(np.sqrt(max(cov[i, i], 0.0)) * space.scale[i]) if data.determined[i] else np.inf
-        ref = abs(value) if value != 0 else float(space.scale[i])
-        stderr[n], relative[n], nominal[n] = se, se / ref, value
+    cov = covariance(J / sigma[:, None], np.zeros(0), rtol, sigma2=1.0)
+    data = cov.data
+    se = np.where(cov.determined, cov.stderr * space.scale, np.inf)
+    ref = np.where(space.start != 0, np.abs(space.start), space.scale)
+    stderr, relative, nominal = ({n: float(v) for n, v in zip(space.names, a)} for a in (se, se / ref, space.start))
     return CandidateScore(cand, MappingProxyType(stderr), MappingProxyType(relative),
                           MappingProxyType(nominal), int(y0.size), _ro(data.singular_values), data.rank,
                           f_nat, float(strain), _ro(y0))
-
-
-def balanced_scales(space: ParameterSpace, strain: float) -> ParameterSpace:
-    """Scales shrunk so that a unit of x moves no non-linear scalar beyond its natural size.
-
-    mu = (E1, E2, gamma1, gamma2) is bilinear in the parameters: with Table 2's d31^(1) a
-    change of E1 by its natural size E0 / S_ref moves gamma2 by E0 d1 / S_ref, 1e3 times its
-    natural size E0 |d0| / S_ref^2, and a finite-difference step would leave the branch.
-    """
-    mat = space.system.material(space.material)
-    e0, d0, S = abs(mat.youngs_modulus), abs(mat.d31), max(strain, 1e-12)
-    natural = np.array([e0 / S, e0 / S**2, e0 * d0 / S, e0 * d0 / S**2])
-    mu0 = space.model_inputs(space.values(space.x0))[0]
-    factor = np.ones(len(space.names))
-    for i in range(len(space.names)):
-        x = space.x0.copy()
-        x[i] += 1.0
-        change = np.max(np.abs(space.model_inputs(space.values(x))[0] - mu0) / natural)
-        if change > 1.0:
-            factor[i] = 1.0 / change
-    return space.rescaled(factor)
 
 
 def _failed(cand, names, space, f_nat, message):
@@ -374,10 +297,8 @@ def _failed(cand, names, space, f_nat, message):
 
 
 class _Experiment:
-    """The recorded scalars of one candidate as a function of the parameters (module docstring).
-
-    The nominal states are found by stepping the voltage up at each frequency (as the
-    experiment does); every other parameter set starts Newton from them.
+    """The recorded scalars of one candidate as a function of x; the nominal states by stepping
+    the voltage up at each frequency (as the experiment does), the others by Newton from them.
     """
 
     def __init__(self, templates, shape, voltages, omegas, H, record, counter, noise):
@@ -442,15 +363,10 @@ class _Experiment:
         return self._step(bal, self._step(bal, x, omega, u0, mid, depth + 1), omega, mid, u1, depth + 1)
 
     def _newton(self, bal, x, omega, voltage):
-        from ..mhb.balance import _solve  # the engine's dense/sparse solve
-
-        self.counter[0] += 1
-        for _ in range(_NEWTON_MAX):
-            dx = _solve(bal.jacobian(x, omega, voltage), bal.residual(x, omega, voltage))
-            x = x - dx
-            if np.linalg.norm(dx) <= _NEWTON_TOL * max(np.linalg.norm(x), 1e-300):
-                return x
-        raise SolverError(f"the balance did not converge at {omega / (2 * np.pi):.5g} Hz, {voltage:g} V")
+        found = newton(bal, x, omega, voltage, self.counter, _NEWTON_MAX)
+        if found is None:
+            raise SolverError(f"the balance did not converge at {omega / (2 * np.pi):.5g} Hz, {voltage:g} V")
+        return found
 
     def _record(self, bal, states):
         """Recorded scalars, and the harmonic magnitude each one's noise scales with."""

@@ -1,28 +1,16 @@
 """Experiments and their forward models: the measured harmonics predicted by a balance.
 
-An :class:`Experiment` is a system (layout, supports, point), its measured harmonics
-(:class:`~piezobeam.identify.observations.HarmonicData`, the table ``piezobeam harmonics``
-writes) and a forward model of :data:`FORWARD_MODELS`:
+An :class:`Experiment` is a system, its measured harmonics (:class:`.observations.HarmonicData`,
+the table ``piezobeam harmonics`` writes) and a forward model of :data:`FORWARD_MODELS`:
+``ritz``, the multi-harmonic balance of the Ritz model on the given modes (one mode: eq. (26)
+with every term); ``hb``, the same on one mode at H = 1; ``fe``, the balance of the finite
+elements.  The residual of a recorded scalar is (model - data) / se; a harmonic recorded
+with its phase gives the real and imaginary parts of X_model - X_data, weighted by
+sqrt((se_A^2 + (A se_phi)^2) / 2), so sum r^2 is chi^2 with the noise the records carry.
 
-- ``ritz``: the multi-harmonic balance (:class:`piezobeam.mhb.Balance`, H harmonics) of the
-  Ritz model on the given modes (:func:`piezobeam.mhb.models.ritz_model`; one mode is
-  eq. (26) with every term, q p^2 and h p U included);
-- ``hb``: the same on one mode at H = 1 (harmonics 0 and 1: the single-harmonic balance of
-  section 4.3 with the mean the quadratic terms add);
-- ``fe``: the balance of the finite elements (:func:`piezobeam.mhb.models.fem_model`).
-
-The residual of a recorded scalar is (model - data) / se, se its standard error from the
-extraction; a harmonic recorded with its phase gives two, the real and imaginary parts of
-X_model - X_data, weighted by sqrt((se_A^2 + (A se_phi)^2) / 2) (white noise moves both
-Fourier coefficients alike; components rather than amplitude and phase, whose errors are
-biased where a harmonic is not far above the noise).  So sum r^2 is chi^2 with the noise
-the records carry.
-
-Each state is found by Newton on the balance from the state of the previous evaluation,
-else from the linear solution scaled and turned onto the measured fundamental (so the
-branch the data lie on is chosen, as a sweep up or down chose it), else by stepping the
-voltage up from the linear solution.  A measured sweep's jump frequencies and peak
-(:mod:`piezobeam.identify.sweeps`) are predicted by the engine's continuation.
+A state is found by Newton from the previous evaluation's, else from the linear solution
+turned onto the measured fundamental (the branch the data lie on), else by stepping the
+voltage up; a sweep's scalars by the engine's continuation (:mod:`.sweeps`).
 """
 
 from __future__ import annotations
@@ -35,9 +23,8 @@ import numpy as np
 
 from ..errors import PiezobeamError
 from ..system import PiezoBeam
-from .design import balanced_scales
 from .observations import HarmonicData
-from .parameters import ParameterSpace
+from .parameters import ParameterSpace, balanced_scales
 from .problem import fitted_material_name
 from .sweeps import sweep_features
 
@@ -91,26 +78,11 @@ FORWARD_MODELS = MappingProxyType({f.name: f for f in (RitzForward(), SingleHarm
 
 @dataclass(frozen=True, eq=False)
 class Experiment:
-    """One experiment: a system, its measured harmonics and the forward model fitted to them.
-
-    Attributes
-    ----------
-    name : str
-    system : PiezoBeam
-        Layout, supports, E_c^(0), d31^(0), densities; the start of every parameter.
-    data : HarmonicData or None
-        The harmonics of every record (None: only sweep scalars are measured).
-    model : {'ritz', 'hb', 'fe'}
-    modes : int or tuple of int
-        The Ritz model's modes: n (modes 1..n) or 1-based mode numbers (``hb``: one).
-    harmonics : int
-        H of the balance (``hb``: 1).
-    record : tuple of str or None
-        What is fitted (:mod:`piezobeam.identify.observations`); None: all the table holds.
-    material : str or None
-        The fitted material; default the only piezoelectric one.
-    sweeps : tuple of SweepObservation
-        Jump frequencies and peaks of measured sweeps (:mod:`piezobeam.identify.sweeps`).
+    """One experiment: a system (layout, supports, E_c^(0), d31^(0); the start of every
+    parameter), its measured harmonics ``data`` (None: only ``sweeps``), the forward ``model``
+    ({'ritz', 'hb', 'fe'}) on ``modes`` (n for modes 1..n, or 1-based numbers; one for ``hb``)
+    with ``harmonics`` H, what is fitted (``record``, :mod:`.observations`; None: all the table
+    holds) and the fitted ``material`` (default the only piezoelectric one).
     """
 
     name: str
@@ -222,7 +194,7 @@ class _Setup:
         guesses.append(lambda: self._stepped(bal, omega, U))
         for g in guesses:
             g = g() if callable(g) else g
-            x = None if g is None else self._newton(bal, g, omega, U)
+            x = None if g is None else newton(bal, g, omega, U, self.counter)
             if x is not None:
                 self.states[i] = x
                 return x
@@ -231,26 +203,28 @@ class _Setup:
     def _stepped(self, bal, omega, U, steps: int = 10):
         x = bal.linear_solution(omega, U / steps)
         for u in np.linspace(U / steps, U, steps)[1:]:
-            x = self._newton(bal, x, omega, u)
+            x = newton(bal, x, omega, u, self.counter)
             if x is None:
                 return None
         return x
 
-    def _newton(self, bal, x, omega, U):
-        """Newton to a relative step of 1e-11, or to the rounding floor (a step below 1e-8 that
-        no longer shrinks: an ill-conditioned balance, e.g. finite elements, stalls near 1e-10)."""
-        self.counter[0] += 1
-        last = np.inf
-        for _ in range(_NEWTON_MAX):
-            dx = _solve(bal.jacobian(x, omega, U), bal.residual(x, omega, U))
-            if dx is None or not np.all(np.isfinite(dx)):
-                return None
-            x = x - dx
-            step = np.linalg.norm(dx) / max(np.linalg.norm(x), 1e-300)
-            if step <= _NEWTON_TOL or (step <= _NEWTON_FLOOR and step >= 0.5 * last):
-                return x
-            last = step
-        return None
+
+def newton(bal, x, omega: float, U: float, counter: list, max_iter: int = _NEWTON_MAX):
+    """The state of the balance ``bal`` by Newton from x, or None: to a relative step of 1e-11,
+    or to the rounding floor (a step below 1e-8 that no longer shrinks: an ill-conditioned
+    balance, e.g. finite elements, stalls near 1e-10).  ``counter[0]`` counts the runs."""
+    counter[0] += 1
+    last = np.inf
+    for _ in range(max_iter):
+        dx = _solve(bal.jacobian(x, omega, U), bal.residual(x, omega, U))
+        if dx is None or not np.all(np.isfinite(dx)):
+            return None
+        x = x - dx
+        step = float(np.linalg.norm(dx)) / max(float(np.linalg.norm(x)), 1e-300)
+        if step <= _NEWTON_TOL or (step <= _NEWTON_FLOOR and step >= 0.5 * last):
+            return x
+        last = step
+    return None
 
 
 def _solve(a, b):

@@ -40,24 +40,10 @@ def format_value(value: float, unit: str = "") -> str:
 
 
 def describe(vector, names, scale, rows=None, row_labels=()) -> tuple[str, str]:
-    """A direction in the dimensionless parameter space, in words.
-
-    Parameters
-    ----------
-    vector : ndarray, shape (p,)
-        Unit vector in x = value / scale coordinates.
-    names : sequence of str
-    scale : ndarray, shape (p,)
-    rows : ndarray, shape (m, p), optional
-        Row-normalised structural Jacobian of the coefficients; gives "acts on".
-    row_labels : sequence of (coefficient, mode) pairs, length m
-
-    Returns
-    -------
-    weights : str
-        e.g. ``+0.96 d31_2/(0.0213 m/V) - 0.28 youngs_modulus_2/(6.7e+18 Pa)``.
-    acts_on : str
-        The coefficients it moves, with shares.
+    """A direction ``vector`` (unit, in x = value / scale) in words: the weights, e.g. ``+0.96
+    d31_2/(0.0213 m/V) - 0.28 youngs_modulus_2/(6.7e+18 Pa)``, and the coefficients it moves
+    with their shares (from the row-normalised structural Jacobian ``rows`` labelled by
+    (coefficient, mode)).
     """
     v = np.asarray(vector, float)
     if v[np.argmax(np.abs(v))] < 0:

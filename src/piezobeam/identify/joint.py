@@ -18,11 +18,11 @@ import numpy as np
 from scipy import stats
 
 from ..errors import PiezobeamError
+from ..results import ResultMixin, Status, json_value
 from .coefficients import MATERIAL_PARAMETERS
 from .core import best_of, covariance, estimates, solve
 from .experiments import FORWARD_MODELS, PENALTY, Experiment, _Setup, _system_at
 from .goodness import LEVEL, interval_quantile
-from .observations import readonly as _ro
 from .parameters import FREQUENCY_SCALE, UNITS, check_names, start_points
 from .statistics import central_jacobian
 
@@ -32,40 +32,26 @@ _FD_STEP = 1e-5
 
 
 @dataclass(frozen=True, eq=False)
-class JointFitResult:
+class JointFitResult(ResultMixin):
     """Result of :func:`fit_experiments`.
 
     Attributes
     ----------
     labels : tuple of str
-        Fitted parameters: shared names, then ``NAME[EXPERIMENT]`` for the separate ones.
+        Shared names, then ``NAME[EXPERIMENT]`` for the separate ones.
     parameters : mapping
-        label -> :class:`~piezobeam.identify.result.Estimate` (SI; 95 % intervals, verdicts).
+        label -> :class:`~piezobeam.identify.result.Estimate`.
     experiments : tuple of dict
-        Per experiment: ``name``, ``model``, ``modes``, ``harmonics``, ``record``,
+        Per experiment ``name``, ``model``, ``modes``, ``harmonics``, ``record``,
         ``observations``, ``chi2``, ``rms`` (of its weighted residuals).
-    chi2 : float
-        Sum of squared weighted residuals at the solution.
-    dof : int
-        Observations minus the rank.
-    p_value : float
-        Upper tail of chi^2(dof) at ``chi2``.
-    consistent : bool
-        p_value >= 0.01: the models describe the data within the noise the records carry.
-    rank : int
-    singular_values : ndarray, shape (p,)
-        Of the column-scaled Jacobian.
-    correlation : ndarray, shape (p, p)
-        NaN for parameters not determined individually.
-    residuals : ndarray, shape (N,)
+    chi2, dof, p_value, consistent
+        The chi-square test against the noise of the records (consistent: p >= 0.01).
+    rank, singular_values, correlation
+        The identifiability analysis (correlation NaN where not determined individually).
     systems : tuple of PiezoBeam
         Every experiment's system at the fitted values.
-    success : bool
-    message : str
-    nfev : int
-        Residual evaluations.
-    newton : int
-        Newton runs on the balance.
+    nfev, newton : int
+        Residual evaluations; Newton runs on the balance.
     """
 
     labels: tuple
@@ -85,6 +71,8 @@ class JointFitResult:
     nfev: int = 0
     newton: int = 0
     inputs: MappingProxyType = field(repr=False, default_factory=lambda: MappingProxyType({}))
+
+    _counters = ("nfev", "newton")
 
     @property
     def identifiable(self) -> tuple:
@@ -109,16 +97,16 @@ class JointFitResult:
                               tolerance=i["tolerance"], hold={label: value})
         return sub.chi2, sub.values
 
+    @property
+    def status(self) -> Status:
+        return Status.of(self.success, Status.NOT_CONVERGED)
 
     def to_dict(self) -> dict:
         """JSON-ready (docs/json.md, ``identify --experiments``)."""
-        return {"parameters": {n: e.to_dict() for n, e in self.parameters.items()},
-                "identifiable": list(self.identifiable), "experiments": [dict(e) for e in self.experiments],
-                "chi2": self.chi2, "dof": self.dof, "p_value": self.p_value, "consistent": self.consistent,
-                "rank": self.rank, "singular_values": self.singular_values.tolist(),
-                "correlation": [[None if not np.isfinite(v) else float(v) for v in row]
-                                for row in self.correlation],
-                "success": self.success, "message": self.message, "nfev": self.nfev, "newton": self.newton}
+        keys = ("parameters", "identifiable", "chi2", "dof", "p_value", "consistent", "rank", "singular_values",
+                "correlation", "success", "status", "message", "nfev", "newton")
+        return json_value({"experiments": [dict(e) for e in self.experiments],
+                           **{k: getattr(self, k) for k in keys}})
 
     def summary(self) -> str:
         """The estimates with their intervals and verdicts, and the fit per experiment."""
@@ -163,23 +151,17 @@ def fit_experiments(experiments, shared=("youngs_modulus_2", "d31_2"), separate=
     Parameters
     ----------
     experiments : sequence of Experiment
-    shared : sequence of str or str
-        Material parameters (``youngs_modulus_1/2``, ``d31_1/2``) shared by every experiment.
-    separate : sequence of str or str
-        ``alpha``, ``beta`` fitted per experiment.
+    shared, separate : sequence of str or str
+        Material parameters shared by every experiment; ``alpha``, ``beta`` per experiment.
     start : dict, optional
-        label (``d31_1``, ``alpha[NAME]``) or, for a separate parameter, its bare name (every
-        experiment) -> starting value, SI.  Default: each experiment's system.
+        label (``d31_1``, ``alpha[NAME]``, or a bare separate name for every experiment) ->
+        starting value, SI; default each experiment's system.
     calibrate_frequency : bool
-        Also fit a frequency scale s per experiment (stiffness x s^2, ``frequency_scale[NAME]``).
-    starts : int
-        The start and ``starts - 1`` spread points (as :func:`~piezobeam.identify.fit`).
-    rtol : float
-        Rank tolerance.
-    tolerance : float
-        ftol = xtol = gtol of least squares.
+        Also fit a frequency scale per experiment (``frequency_scale[NAME]``).
+    starts, seed, rtol, tolerance, max_nfev
+        As for :func:`~piezobeam.identify.fit`.
     hold : dict, optional
-        label -> value (SI): parameters held there, not fitted (a profile's grid point).
+        label -> value (SI) held, not fitted (a profile's grid point).
 
     Returns
     -------
@@ -303,8 +285,8 @@ class _JointProblem:
         success = bool(best.success) and failed == 0
         message = best.message + (f"; {failed} observation(s) without a steady state" if failed else "")
         return JointFitResult(tuple(self.labels), MappingProxyType(est), tuple(experiments), chi2, dof, p,
-                              consistent, int(cov.data.rank), _ro(cov.data.singular_values),
-                              _ro(cov.correlation), _ro(r),
+                              consistent, int(cov.data.rank), cov.data.singular_values,
+                              cov.correlation, r,
                               systems, success, message, int(self.nfev), int(self.counter[0]))
 
 

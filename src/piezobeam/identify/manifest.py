@@ -56,26 +56,10 @@ _FIT_KEYS = {"shared", "separate", "calibrate_frequency"}
 
 
 def read_manifest(path, convention: str | None = None, system=None) -> tuple[tuple, dict]:
-    """The experiments of a manifest and its ``[fit]`` options.
-
-    Parameters
-    ----------
-    path : str or Path
-    convention : {'consistent', 'paper'}, optional
-        Overrides every system's convention.
-    system : PiezoBeam, optional
-        The system of experiments that name none (default the paper's set-up).
-
-    Returns
-    -------
-    experiments : tuple of Experiment
-    options : dict
-        ``shared``, ``separate``, ``calibrate_frequency`` as given (keys present only if given).
-
-    Raises
-    ------
-    DataError
-        ``manifest.toml: experiment[1].modes: ...``.
+    """The experiments of a manifest and its ``[fit]`` options (``shared``, ``separate``,
+    ``calibrate_frequency``, present only if given); ``convention`` overrides every system's,
+    ``system`` is that of experiments naming none (default the paper's set-up).  DataError
+    naming the file, experiment and key (``manifest.toml: experiment[1].modes: ...``).
     """
     path = Path(path)
     try:

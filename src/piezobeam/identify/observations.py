@@ -1,14 +1,10 @@
 """Harmonic observations: the table ``piezobeam harmonics`` writes, as data with their noise.
 
-One row is one steady state (a record): U0, Omega, the point, and the harmonics 0..H of w
-with their standard errors (docs/records.md).  :class:`HarmonicData` holds them as arrays,
-the complex harmonics X_k = A_k exp(i phi_k) of w(t') ~ X_0 + sum Re(X_k exp(i k Omega t')).
-
-What a fit uses of a row (``record``, the names of
-:data:`~piezobeam.identify.candidates.RECORDS`): ``amplitude`` (|X_1|), ``phase`` (with it,
-X_1 as a radial and a tangential component), ``mean`` (X_0), ``2`` and ``3`` (X_2, X_3: both
-components when the phase is recorded, else the amplitude).  Each scalar is weighted by its
-own standard error from the extraction (:mod:`piezobeam.identify.joint`).
+One row is one steady state: U0, Omega, the point, and the harmonics 0..H of w with their
+standard errors (docs/records.md), X_k = A_k exp(i phi_k) of w(t') ~ X_0 + sum Re(X_k
+exp(i k Omega t')).  A fit uses of a row (``record``, names of :data:`.candidates.RECORDS`)
+``amplitude`` |X_1|, ``phase`` (then X_1 as two components), ``mean`` X_0, ``2`` and ``3``
+(both components with the phase, else the amplitude), each weighted by its standard error.
 """
 
 from __future__ import annotations
@@ -40,19 +36,9 @@ def readonly(a, dtype=float) -> np.ndarray:
 
 @dataclass(frozen=True, eq=False)
 class HarmonicData:
-    """Measured steady-state harmonics of w, one row per record.
-
-    Attributes
-    ----------
-    voltage, frequency_hz, point : ndarray, shape (n,)
-        U0 (V), Omega / 2 pi (Hz), x (m).
-    amplitude, amplitude_se : ndarray, shape (n, H+1)
-        |X_k| and its standard error, m; index 0 is the mean (signed); NaN where not measured.
-    phase, phase_se : ndarray, shape (n, H+1)
-        phi_k and its standard error, rad; NaN without a phase reference (index 0 always).
-    source : str
-    lines : ndarray of int, shape (n,)
-        Line of each row in ``source``.
+    """Measured steady-state harmonics of w, one row per record: U0 (V), f (Hz), x (m), shape
+    (n,); |X_k| (m, index 0 the signed mean) and phi_k (rad) with standard errors, shape
+    (n, H+1), NaN where not measured; the ``source`` and its ``lines``.
     """
 
     voltage: np.ndarray
@@ -110,21 +96,8 @@ class HarmonicData:
 
 
 def read_harmonics(path) -> HarmonicData:
-    """Read the harmonics CSV that ``piezobeam harmonics`` writes (docs/records.md).
-
-    Parameters
-    ----------
-    path : str or Path
-
-    Returns
-    -------
-    HarmonicData
-
-    Raises
-    ------
-    DataError
-        Naming the file and line: missing columns, unknown units, non-numbers, negative
-        amplitudes or standard errors.
+    """Read the harmonics CSV that ``piezobeam harmonics`` writes (docs/records.md); DataError
+    naming the file and line.
     """
     return parse_harmonics(read_text(path), str(path))
 

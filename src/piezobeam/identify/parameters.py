@@ -1,18 +1,11 @@
 """The parameters that can be identified, their scales, bounds and starting points.
 
-The fit works on dimensionless x_i = v_i / scale_i.  Values differ by some thirty orders of
-magnitude (E_c^(2) ~ 1e18 Pa, d31^(1) ~ 1e-6 m/V), so each scale is the parameter's
-*natural* size at the strain S_ref reached in the measurements: the value at which its term
-in eqs. (6)-(7) equals the linear one,
-
-    E1 ~ E0 / S_ref,   E2 ~ E0 / S_ref^2,   d1 ~ |d0| / S_ref,   d2 ~ |d0| / S_ref^2,
-
-or the starting value when that is larger than a thousandth of it; alpha and beta scale
-with a damping ratio of 1e-3 at the lowest fitted mode (alpha ~ 2 zeta omega,
-beta ~ 2 zeta / omega) unless the start is non-zero.  The non-linear damping coefficients
-(docs/damping.md) scale with a loss factor of 2e-3 at S_ref, zeta_2 ~ 8e-3 E0 / (omega S_ref^2)
-and zeta_3 ~ 8e-3 E0 / (3 omega^3 S_ref^2).  The same scales column-scale the Jacobian for
-the identifiability analysis.
+The fit works on x_i = v_i / scale_i, each scale the parameter's *natural* size at the
+strain S_ref the data reach, where its term in eqs. (6)-(7) equals the linear one (E1 ~
+E0 / S_ref, E2 ~ E0 / S_ref^2, d1 ~ |d0| / S_ref, d2 ~ |d0| / S_ref^2), or the start when
+larger than a thousandth of that; alpha, beta scale with a damping ratio of 1e-3 at the
+lowest fitted mode, the non-linear damping with a loss factor of 2e-3 at S_ref.  The same
+scales column-scale the Jacobian of the identifiability analysis.
 """
 
 from __future__ import annotations
@@ -27,15 +20,18 @@ from ..errors import PiezobeamError
 from ..system import Damping, Material, PiezoBeam
 from .coefficients import MATERIAL_PARAMETERS, nonlinear_scalars, scale_material, scale_stiffness
 
-__all__ = ["PARAMETERS", "FREQUENCY_SCALE", "UNITS", "PRIORITY", "ParameterSpace", "check_names", "start_points",
-           "with_value"]
+__all__ = ["PARAMETERS", "FREQUENCY_SCALE", "QUANTITIES", "UNITS", "PRIORITY", "ParameterSpace", "check_names",
+           "start_points", "with_value", "balanced_scales"]
 
 LOSS_PARAMETERS = ("strain_damping_2", "rate_damping_3")
 PARAMETERS = MATERIAL_PARAMETERS + ("alpha", "beta") + LOSS_PARAMETERS
 FREQUENCY_SCALE = "frequency_scale"
-UNITS = {"youngs_modulus_1": "Pa", "youngs_modulus_2": "Pa", "d31_1": "m/V", "d31_2": "m/V",
-         "alpha": "1/s", "beta": "s", FREQUENCY_SCALE: "",
-         "strain_damping_2": "Pa s", "rate_damping_3": "Pa s^3"}
+#: name -> (unit, kind of :mod:`piezobeam.system.units` its values are read as)
+QUANTITIES = {"youngs_modulus_1": ("Pa", "pressure"), "youngs_modulus_2": ("Pa", "pressure"),
+              "d31_1": ("m/V", "d31"), "d31_2": ("m/V", "d31"), "alpha": ("1/s", "rate"), "beta": ("s", "time"),
+              FREQUENCY_SCALE: ("", "dimensionless"), "strain_damping_2": ("Pa s", "viscosity"),
+              "rate_damping_3": ("Pa s^3", "viscosity_rate3")}
+UNITS = {name: unit for name, (unit, _) in QUANTITIES.items()}
 # Which parameter represents a combination the data fix, when only the combination is
 # determined (docs/identification.md): frequency scale, then E2, d2, damping, E1, d1 last.
 PRIORITY = (FREQUENCY_SCALE, "youngs_modulus_2", "d31_2", "alpha", "beta", "d31_1", "youngs_modulus_1")
@@ -63,23 +59,10 @@ def check_names(names) -> tuple[str, ...]:
 
 @dataclass(frozen=True, eq=False)
 class ParameterSpace:
-    """Maps the dimensionless fit vector x to parameter values, a system and model inputs.
-
-    Attributes
-    ----------
-    names : tuple of str
-        Fitted parameters (``frequency_scale`` last when the frequency is calibrated).
-    start : ndarray, shape (p,)
-        Starting values, SI.
-    scale : ndarray, shape (p,)
-        x = value / scale.
-    lower, upper : ndarray, shape (p,)
-        Bounds on the values, SI.
-    system : PiezoBeam
-        The system the fit starts from (already calibrated if a natural frequency was set).
-    material : str
-    frozen : dict
-        For a subspace: the values (SI) its parent's other parameters are held at.
+    """Maps the dimensionless fit vector x to values, a system and model inputs: ``names``
+    (``frequency_scale`` last when calibrated), ``start``, ``scale``, ``lower``, ``upper`` (SI),
+    the ``system`` the fit starts from, and for a subspace the values its parent's other
+    parameters are ``frozen`` at.
     """
 
     names: tuple
@@ -95,20 +78,9 @@ class ParameterSpace:
     def build(cls, system: PiezoBeam, material: str, names, strain: float, omega: float,
               start: dict | None = None, bounds: dict | None = None,
               frequency_scale: float | None = None) -> ParameterSpace:
-        """Scales and bounds for ``names`` (module docstring).
-
-        Parameters
-        ----------
-        strain : float
-            S_ref, the peak ceramic strain the data reach (estimated linearly).
-        omega : float
-            Natural circular frequency of the lowest fitted mode, rad/s.
-        start : dict, optional
-            Starting values overriding the system's.
-        bounds : dict, optional
-            name -> (lower, upper).
-        frequency_scale : float, optional
-            Start of the fitted frequency scale s; adds ``frequency_scale`` to the names.
+        """Scales and bounds (module docstring) from S_ref ``strain``, the natural circular frequency
+        ``omega`` of the lowest fitted mode, ``start`` and ``bounds`` (name -> (lower, upper)) by
+        name, and the start of a fitted ``frequency_scale``.
         """
         names = tuple(names) + ((FREQUENCY_SCALE,) if frequency_scale is not None else ())
         current = _current(system, material, frequency_scale or 1.0)
@@ -224,10 +196,9 @@ def _bounds(name: str, given) -> tuple[float, float]:
 
 
 def start_points(names, x0, bounds, count: int, seed: int) -> list[np.ndarray]:
-    """The start and ``count - 1`` points spread log-uniformly SPREAD decades either side of it.
-
-    Halton points (scrambled, ``seed``); material parameters change sign with probability 1/4,
-    a frequency scale is spread by +-5 %.
+    """The start and ``count - 1`` scrambled Halton points spread log-uniformly SPREAD decades
+    either side of it (material parameters change sign with probability 1/4, a frequency
+    scale is spread by +-5 %), clipped into ``bounds``.
     """
     x0 = np.asarray(x0, float)
     points = [x0]
@@ -256,3 +227,22 @@ def with_value(system, material: str, name: str, value: float):
     if name in MATERIAL_PARAMETERS:
         return system.with_materials(replace(system.material(material), **{name: float(value)}))
     return replace(system, damping=replace(system.damping, **{name: float(value)}))
+
+
+def balanced_scales(space: ParameterSpace, strain: float) -> ParameterSpace:
+    """Scales shrunk so that a unit of x moves no non-linear scalar mu beyond its natural size (mu
+    is bilinear: with Table 2's d31^(1) a change of E1 by E0 / S_ref moves gamma2 by 1e3 times
+    its natural size, and a difference step would leave the branch).
+    """
+    mat = space.system.material(space.material)
+    e0, d0, S = abs(mat.youngs_modulus), abs(mat.d31), max(strain, 1e-12)
+    natural = np.array([e0 / S, e0 / S**2, e0 * d0 / S, e0 * d0 / S**2])
+    mu0 = space.model_inputs(space.values(space.x0))[0]
+    factor = np.ones(len(space.names))
+    for i in range(len(space.names)):
+        x = space.x0.copy()
+        x[i] += 1.0
+        change = np.max(np.abs(space.model_inputs(space.values(x))[0] - mu0) / natural)
+        if change > 1.0:
+            factor[i] = 1.0 / change
+    return space.rescaled(factor)

@@ -12,16 +12,8 @@ _MM = 1e3
 
 
 def plot_validation(v, ax=None):
-    """Measured points, the model's branches (stable solid, unstable dashed), matched points.
-
-    Parameters
-    ----------
-    v : Validation
-    ax : matplotlib.axes.Axes, optional
-
-    Returns
-    -------
-    matplotlib.axes.Axes
+    """Measured points, the model's branches (stable solid, unstable dashed) and the model at the
+    data of a Validation, on ``ax``; returns the Axes.
     """
     ax = new_axes(ax, (6, 4))
     c = v.curve

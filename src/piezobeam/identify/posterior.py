@@ -1,9 +1,7 @@
-"""Bayesian posterior of the fitted parameters by affine-invariant ensemble sampling (emcee).
-
-Likelihood: the residuals of the fit independent normal with the fit's noise sigma (stated,
-else its residual standard deviation), log L = -r^T r / (2 sigma^2); prior uniform within the
-fit's bounds in the fit's dimensionless coordinates.  The walkers start in a small ball
-around the estimate.  emcee (the optional extra ``bayes``) is imported only here.
+"""Bayesian posterior of the fitted parameters by affine-invariant ensemble sampling (emcee,
+the optional extra ``bayes``): normal residuals with the fit's noise sigma, log L =
+-r^T r / (2 sigma^2), a prior uniform within the fit's bounds in its dimensionless x, the
+walkers started in a small ball around the estimate.
 """
 
 from __future__ import annotations
@@ -22,21 +20,8 @@ __all__ = ["Posterior", "sample_posterior"]
 
 @dataclass(frozen=True, eq=False)
 class Posterior:
-    """Posterior samples.
-
-    Attributes
-    ----------
-    names : tuple of str
-    samples : ndarray, shape (s, p)
-        SI, burn-in discarded, thinned.
-    acceptance : float
-        Mean acceptance fraction of the walkers.
-    sigma : float
-    nfev : int
-        Likelihood evaluations.
-    success : bool
-        Acceptance between 0.1 and 0.9.
-    message : str
+    """Posterior ``samples`` (s, p), SI, burn-in discarded; ``success`` for a mean acceptance
+    fraction between 0.1 and 0.9; ``nfev`` likelihood evaluations.
     """
 
     names: tuple
@@ -87,23 +72,9 @@ class Posterior:
 
 def sample_posterior(result, *, steps: int = 2000, walkers: int | None = None, burn: float = 0.3,
                      seed: int = 0) -> Posterior:
-    """Sample the posterior of the fitted parameters of ``result`` (module docstring).
-
-    Parameters
-    ----------
-    result : FitResult
-        A fit with the linear loss and no fitted frequency scale.
-    steps : int
-        Steps per walker.
-    walkers : int, optional
-        Default max(4 p, 8), even.
-    burn : float
-        Fraction of the steps discarded.
-    seed : int
-
-    Returns
-    -------
-    Posterior
+    """Sample the posterior (module docstring) of the fitted parameters of ``result`` (a fit with
+    the linear loss and no fitted frequency scale): ``steps`` per walker, ``walkers`` (default
+    max(4 p, 8), even), the fraction ``burn`` discarded.
     """
     try:
         import emcee

@@ -1,19 +1,11 @@
 """An identification problem: system, curves, modes computed once, and the residuals.
 
-The modes do not depend on the non-linear parameters, on alpha and beta, nor (as shapes) on
-a frequency scale, so they are computed once; the single-mode coefficients then come from
-:class:`~piezobeam.identify.coefficients.CoefficientTemplates` and each residual
-evaluation costs one harmonic-balance solve per curve.
-
-Residuals (``residuals=``):
-
-- ``relative`` (default): (model - data) / max(data, 1e-3 max(data of the curve)); every
-  point weighs the same whatever its amplitude, which suits a relative measurement error
-  (a vibrometer's, and the noise of :func:`~piezobeam.identify.synthesize`);
-- ``absolute``: (model - data) / max(all data), i.e. absolute errors, dimensionless.
-
-A point the model has no steady state for (a backbone whose resonance runs away) gets the
-residual ``PENALTY``.
+The modes depend neither on the fitted parameters nor (as shapes) on a frequency scale, so
+each residual evaluation costs one balance solve per curve on the coefficients of
+:class:`.coefficients.CoefficientTemplates`.  Residuals: ``relative`` (default), (model -
+data) / max(data, 1e-3 max(data of the curve)), for a relative measurement error;
+``absolute``, (model - data) / max(all data).  A point without a model steady state (a
+runaway backbone) gets ``PENALTY``.
 """
 
 from __future__ import annotations
@@ -54,13 +46,8 @@ def fitted_material_name(system: PiezoBeam, name: str | None) -> str:
 
 
 def check_points(system: PiezoBeam, curves: Sequence[Curve]) -> None:
-    """Check that every measurement point of ``curves`` lies on the beam of ``system``.
-
-    Raises
-    ------
-    DataError
-        ``file:line: point: ...`` for the first point off the beam of a curve read from a
-        file; a :class:`~piezobeam.errors.PiezobeamError` naming the curve for a synthetic one.
+    """Check that every measurement point of ``curves`` lies on the beam: DataError ``file:line:
+    point: ...`` for a curve read from a file, PiezobeamError naming a synthetic curve.
     """
     for curve in curves:
         if _off_beam(system, curve.point) is None:
@@ -84,12 +71,7 @@ def _off_beam(system: PiezoBeam, x):
 
 
 def modes_for(system: PiezoBeam, curves: Sequence[Curve], modal=None):
-    """Exact modes enough to cover every curve's mode and frequency.
-
-    Returns
-    -------
-    ModalResult
-    """
+    """Exact modes (ModalResult) enough to cover every curve's mode and frequency."""
     needed = max([c.mode for c in curves if c.mode] + [1])
     free = [float(np.max(c.frequency_hz)) for c in curves if not c.mode]
     top = max([float(np.max(c.frequency_hz)) for c in curves])
@@ -119,20 +101,8 @@ def modes_for(system: PiezoBeam, curves: Sequence[Curve], modal=None):
 
 @dataclass(frozen=True, eq=False)
 class Problem:
-    """Everything fixed during a fit.
-
-    Attributes
-    ----------
-    system : PiezoBeam
-        As given (the templates are built on it; a frequency scale is applied on top).
-    material : str
-    curves : tuple of Curve
-    modal : ModalResult
-    templates : CoefficientTemplates
-    forward : ForwardModel
-    residual_kind : {'relative', 'absolute'}
-    frequency_scale : float
-        Fixed scale s0 applied to the stiffness (1 unless a natural frequency was set).
+    """Everything fixed during a fit; ``frequency_scale`` s0 is applied to the stiffness of
+    ``system`` on top (1 unless a natural frequency was set).
     """
 
     system: PiezoBeam
@@ -220,11 +190,9 @@ class Problem:
         return lambda x: self.residuals_of(self.predictions(space, x))
 
     def coefficient_jacobian(self, space, x, step: float = 1e-6) -> dict:
-        """d(d, c, eps1, g, mu2, mu3)/dx of every mode, shape (6, p) each.
-
-        The coefficients are affine in mu, alpha, beta, quadratic in s and mu bilinear in the
-        material parameters: central differences are exact up to rounding.  Unvalidated
-        values, so that a step below alpha = 0 is fine.
+        """d(d, c, eps1, g, mu2, mu3)/dx (6, p) of every mode by central differences, exact up to
+        rounding (the coefficients are affine in mu, alpha, beta and quadratic in s); unvalidated
+        values, so a step below alpha = 0 is fine.
         """
         names, modes = self.forward.coefficients_used, self.templates.modes
 

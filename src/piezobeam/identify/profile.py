@@ -1,20 +1,14 @@
 """Profile-likelihood intervals: the parameter fixed on a grid, the others re-fitted.
 
-For a fitted parameter theta_j the profile is
-
-    chi2_j(t) = min over the other parameters of  r^T r / sigma^2  with theta_j = t,
-
-sigma the stated noise of the fit (else its residual standard deviation).  The
-``level`` interval is where chi2_j(t) - chi2_min <= chi2_1(level) (3.84 at 95 %); it
-equals the linearised interval theta_j +- 1.96 stderr when the model is linear in the
-parameters near the solution, and differs (asymmetric, longer, open on one side) where
-it is not.  The grid walks outwards from the estimate in steps of half a standard error
-(a tenth of the value where there is none), doubled every four steps, until the threshold
-is crossed (the end found by linear interpolation) or ``max_steps`` is reached (the side is
-open: ``None``).  Each grid point is one :func:`~piezobeam.identify.fit` from the previous
-point's solution; a point above the threshold is re-fitted from spread starting points too
-(a warm start can stick in a local minimum and fake a rise), and a rise steeper than twice
-the threshold in one step halves the step (up to 8 times) to close in on the crossing.
+The profile of theta_j is chi2_j(t) = min over the others of r^T r / sigma^2 at theta_j = t
+(sigma the stated noise, else the residual standard deviation); the ``level`` interval is
+where chi2_j(t) - chi2_min <= chi2_1(level), the linearised interval where the model is
+linear near the solution.  The grid walks outwards from the estimate in steps of half a
+standard error (a tenth of the value without one), doubled every four steps, until the
+threshold is crossed (interpolated) or ``max_steps`` is reached (an open side, None).  Each
+point is a re-fit from the previous point's solution, re-fitted from spread starts above the
+threshold (a warm start can fake a rise); a rise steeper than twice the threshold halves the
+step, up to 8 times.
 """
 
 from __future__ import annotations
@@ -38,12 +32,8 @@ _HALVINGS = 8  # step halvings towards a steep crossing
 
 
 def noise_of(result) -> float:
-    """sigma of one residual of a fit: the stated noise, else the residual standard deviation.
-
-    Raises
-    ------
-    PiezobeamError
-        When neither is known (no more points than determined directions).
+    """sigma of one residual of a fit: the stated noise, else the residual standard deviation;
+    PiezobeamError when neither is known.
     """
     gof = result.goodness_of_fit
     sigma = None if gof is None else (gof.noise if gof.noise_stated else gof.residual_std)
@@ -54,23 +44,10 @@ def noise_of(result) -> float:
 
 @dataclass(frozen=True, eq=False)
 class Profile:
-    """The profile of one parameter.
-
-    Attributes
-    ----------
-    name : str
-    value : float
-        The estimate, SI.
-    grid : ndarray, shape (k,)
-        Values of the parameter at which the others were re-fitted, ascending, SI.
-    chi2 : ndarray, shape (k,)
-        chi2_j(t) - chi2_min at the grid.
-    interval : tuple of (float or None)
-        The profile interval; None for an end not reached within the walk.
-    linearised : tuple of float or None
-        value -+ z stderr, None without a standard error.
-    credible : bool
-        Both ends of the linearised interval lie within 10 % of its half-width of the profile's.
+    """The profile of one parameter: the estimate ``value``, the ascending ``grid`` (SI) of values
+    the others were re-fitted at and chi2_j - chi2_min there; the profile ``interval`` (None
+    for an end not reached), the ``linearised`` value -+ z stderr, and ``credible`` when both
+    ends of the two lie within 10 % of the linearised half-width.
     """
 
     name: str
@@ -90,22 +67,8 @@ class Profile:
 
 @dataclass(frozen=True, eq=False)
 class ProfileResult:
-    """Result of :func:`profile_intervals`.
-
-    Attributes
-    ----------
-    profiles : mapping
-        name -> :class:`Profile`.
-    level : float
-    threshold : float
-        chi2_1(level).
-    sigma : float
-        Noise of one residual used.
-    nfev : int
-        Fits run.
-    success : bool
-        Every profile reached both ends.
-    message : str
+    """Result of :func:`profile_intervals`: ``profiles`` by name, ``threshold`` chi2_1(level),
+    ``sigma`` the noise used, ``nfev`` the fits run; ``success`` when every profile closed.
     """
 
     profiles: MappingProxyType
@@ -152,24 +115,9 @@ class ProfileResult:
 
 def profile_intervals(result, names=None, *, level: float = 0.95, max_steps: int = 24,
                       tolerance: float = 1e-10) -> ProfileResult:
-    """Profile-likelihood intervals of fitted parameters (module docstring).
-
-    Parameters
-    ----------
-    result : FitResult or JointFitResult
-        A fit with the linear loss, or a joint fit (its residuals are in standard errors).
-    names : sequence of str, optional
-        Default every fitted parameter.
-    level : float
-        Confidence level, 0 < level < 1.
-    max_steps : int
-        Grid points on each side at most.
-    tolerance : float
-        Of every re-fit.
-
-    Returns
-    -------
-    ProfileResult
+    """Profile-likelihood intervals (module docstring) of the fitted parameters ``names`` (default
+    all) of a :class:`FitResult` with the linear loss, or of a :class:`JointFitResult` (residuals
+    in standard errors), at confidence ``level``, with at most ``max_steps`` grid points a side.
     """
     from .joint import JointFitResult
 

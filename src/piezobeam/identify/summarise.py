@@ -19,18 +19,9 @@ __all__ = ["summarise"]
 
 def summarise(run, sub, best, x_full, rtol, cal_mode, calibrated, start_costs,
               others=()) -> FitResult:
-    """Statistics of a finished fit (module :mod:`piezobeam.identify.statistics`).
-
-    Parameters
-    ----------
-    run : piezobeam.identify.fit._Run
-    sub : ParameterSpace
-        The free parameters of the final solve.
-    best : scipy.optimize.OptimizeResult
-    x_full : ndarray, shape (p,)
-        The solution in the space of every requested parameter.
-    others : sequence of (ndarray, float)
-        Solutions (full-space x) and costs of the other starting points.
+    """The FitResult of a finished fit: ``sub`` the space of the final solve, ``best`` its run,
+    ``x_full`` the solution in the space of every requested parameter, ``others`` the
+    (x_full, cost) of the other starts; statistics per :mod:`.statistics` and :mod:`.core`.
     """
     problem, space = run.problem, run.space
     fun = run.residual_function(space)
@@ -129,10 +120,8 @@ def _verdict_suggestions(params, gof) -> list[str]:
 
 
 def _combinations(data, space, rows, labels, sigma2) -> tuple:
-    """Right singular vectors in the column-scaled coordinates x_j |J_j| (module statistics).
-
-    The weights are per the change of each parameter that moves the residual vector by one
-    (scale_j / |J_j|); determined ones have standard error sigma / s_i in those units.
+    """Right singular vectors as weights per change of each parameter that moves the residuals by
+    one (scale_j / |J_j|); the determined ones with standard error sigma / s_i in those units.
     """
     out = []
     norms = data.column_norms
@@ -151,10 +140,8 @@ def _combinations(data, space, rows, labels, sigma2) -> tuple:
 
 
 def _derived(problem, space, x, data, cov) -> dict:
-    """gamma2 and the damping ratio of each mode, with standard errors where determined.
-
-    Each is a function q(x); its standard error is sqrt(grad^T cov grad) when grad has no
-    component in the null space, else None.
+    """gamma2 and the damping ratio of each mode; standard error sqrt(grad^T cov grad) where the
+    gradient has no null-space component, else None.
     """
     funcs: dict[str, tuple[str, Callable]] = {}
     if any(n in space.names for n in ("youngs_modulus_1", "youngs_modulus_2", "d31_1", "d31_2")):

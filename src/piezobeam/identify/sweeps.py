@@ -1,20 +1,13 @@
 """What a slow sweep reports as data: its jump frequencies and its resonance peak.
 
-A measured frequency sweep at one voltage is often summarised by scalars: the frequency at
-which the sweep up jumps, the one at which the sweep down jumps, and the peak the sweep
-reached (its frequency and amplitude).  :class:`SweepObservation` holds them with their
-standard errors; :func:`sweep_features` predicts them from a steady-state model by the
-engine's continuation (:func:`piezobeam.mhb.frequency_response`, folds located):
-
-- the path starts at the low end of the band; the sweep up follows its stable points while
-  the frequency rises; where it stops (a fold, located, or a loss of stability) the sweep
-  jumps: the jump up frequency.  The sweep down follows the path from the high end backwards
-  the same way: the jump down frequency.  A sweep that crosses the band has no jump (NaN);
-- the peak is the largest fundamental amplitude the two stable runs pass (the folds they
-  end at included; what a sweep reaches after its jump lies on the other run), refined by a
-  parabola through the neighbours where it is interior (to ~2e-6 of the amplitude at the
-  continuation's default step; a fold is located to the solver's tolerance).  The top of the curve on an unstable
-  part is no peak (docs/SPEC: what a slow sweep reaches).
+:class:`SweepObservation` holds the scalars of a measured sweep at one voltage with their
+standard errors; :func:`sweep_features` predicts them by the engine's continuation
+(:func:`piezobeam.mhb.frequency_response`, folds located).  The sweep up follows the path's
+stable points from the low end of the band while the frequency rises; where it stops (a
+fold, or a loss of stability) it jumps: the jump up frequency; the sweep down likewise from
+the high end (NaN: no jump in the band).  The peak is the largest fundamental amplitude the
+two stable runs pass, maximised on the balance between path points (:func:`_top`); the top
+of an unstable part is no peak (a slow sweep does not reach it).
 """
 
 from __future__ import annotations
@@ -33,18 +26,9 @@ FEATURES = {"jump_up_hz": "Hz", "jump_down_hz": "Hz", "peak_hz": "Hz", "peak_m":
 
 @dataclass(frozen=True)
 class SweepObservation:
-    """The scalars of one measured sweep (``None``: not measured).
-
-    Attributes
-    ----------
-    voltage : float
-        U0, V.
-    band_hz : tuple of float
-        The swept band (lowest, highest), Hz.
-    point : float
-        Measurement point x, m.
-    jump_up_hz, jump_down_hz, peak_hz, peak_m : tuple (value, standard error) or None
-        Hz, Hz, Hz, m (the fundamental amplitude of w at the peak).
+    """The scalars of one measured sweep at ``voltage`` (V) over ``band_hz`` at ``point`` (m):
+    ``jump_up_hz``, ``jump_down_hz``, ``peak_hz``, ``peak_m`` as (value, standard error), Hz
+    or m (the fundamental of w at the peak), or None where not measured.
     """
 
     voltage: float
@@ -87,22 +71,9 @@ class SweepObservation:
 
 
 def sweep_features(model, *, voltage: float, band_hz, harmonics: int = 3) -> dict:
-    """Jump frequencies and peak of slow sweeps of ``model`` (module docstring).
-
-    Parameters
-    ----------
-    model : SteadyModel
-        With ``output`` at the measurement point.
-    voltage : float
-        U0, V.
-    band_hz : (float, float)
-    harmonics : int
-
-    Returns
-    -------
-    dict
-        ``jump_up_hz``, ``jump_down_hz``, ``peak_hz``, ``peak_m`` (NaN where there is none,
-        e.g. no jump, or the continuation did not cross the band).
+    """``jump_up_hz``, ``jump_down_hz``, ``peak_hz``, ``peak_m`` of slow sweeps of ``model`` (its
+    ``output`` at the measurement point) at U0 = ``voltage`` over ``band_hz`` (module
+    docstring); NaN where there is none (no jump, or the continuation did not cross the band).
     """
     from ..mhb import frequency_response
 

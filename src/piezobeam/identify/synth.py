@@ -1,12 +1,9 @@
 """Synthetic measurements from a system: what an experiment would record, with noise.
 
-The experiment is mimicked as the paper describes it (section 5): the voltage (or, for a
-sweep, the frequency) is increased step by step and the response followed, so at each
-point the stable steady state nearest the previous one is recorded.  A backbone records the
-peak of the frequency response at each voltage and the frequency of the peak.  Noise is
-relative: A (1 + noise N(0, 1)), clipped at zero, with 0 <= noise < 1 (a relative standard
-deviation of 1 or more would clip a sixth or more of the samples and bias the curve; real
-vibrometer data are at the percent level).
+As the paper's experiment (section 5): the voltage (for a sweep the frequency) is stepped
+up and the response followed, so each point records the stable steady state nearest the
+previous one; a backbone records the reachable peak at each voltage and its frequency.
+Noise is relative, A (1 + noise N(0, 1)) clipped at zero, 0 <= noise < 1.
 """
 
 from __future__ import annotations
@@ -36,20 +33,17 @@ def synthesize(system: PiezoBeam, voltages, frequency_hz=None, point=None, noise
     voltages : array_like, shape (n,) or float
         U0, V (a float for a sweep).
     frequency_hz : array_like or float, optional
-        Excitation frequency (an array for a sweep).  Default: the natural frequency of
-        ``mode``.  For a backbone it only chooses the mode.
+        Excitation frequency (an array for a sweep); default the natural frequency of ``mode``;
+        for a backbone it only chooses the mode.
     point : float, optional
         Measurement point x, m; default ``system.default_point``.
-    noise : float
-        Relative standard deviation of the amplitude noise, 0 <= noise < 1.
-    seed : int, optional
+    noise, seed : float, int
+        Relative standard deviation of the amplitude noise, 0 <= noise < 1; its seed.
     kind : {'amplitude', 'backbone', 'sweep'}
     mode : int, optional
-        1-based mode; default the mode nearest ``frequency_hz``, else 1.
+        1-based; default the mode nearest ``frequency_hz``, else 1.
     label : str, optional
-        Default: kind, mode and what is held fixed, e.g. ``amplitude-mode1-15.58Hz``,
-        ``sweep-mode1-20V``, ``backbone-mode2`` (:meth:`CurveKind.label
-        <piezobeam.identify.kinds.CurveKind.label>`).
+        Default kind, mode and what is fixed, e.g. ``amplitude-mode1-15.58Hz``, ``sweep-mode1-20V``.
 
     Returns
     -------
@@ -59,13 +53,9 @@ def synthesize(system: PiezoBeam, voltages, frequency_hz=None, point=None, noise
     Raises
     ------
     PiezobeamError
-        For an unknown kind, noise outside 0 <= noise < 1, a point off the beam, negative or
-        non-finite voltages, non-positive or non-finite frequencies, a frequency beyond the
-        modes the model resolves, a mode that is not a positive integer, a label a
-        measurement file cannot hold (one beginning with the comment character ``#`` or
-        spanning lines), and when the model has no bounded steady state (or, for a
-        backbone, no resonance peak) at some point: the message names the points, never a
-        curve with NaN amplitudes.
+        For bad input (kind, noise, point, voltages, frequencies, mode, a label a measurement
+        file cannot hold) and where the model has no bounded steady state (or, for a backbone,
+        no peak) at some point, naming the points, never a curve with NaN amplitudes.
 
     Examples
     --------
@@ -112,11 +102,7 @@ def synthesize(system: PiezoBeam, voltages, frequency_hz=None, point=None, noise
 
 
 def _checked_label(label) -> str:
-    """The label, refused if a measurement file could not hold it.
-
-    Lines whose first non-blank character is ``#`` are comments in a measurement file, and
-    the curve label is the first column: such a label would turn every row into a comment.
-    """
+    """The label, refused if a measurement file could not hold it (a comment line, or several)."""
     if not isinstance(label, str):
         raise PiezobeamError(f"label: expected text, got {label!r}")
     if label.lstrip().startswith("#"):

@@ -16,18 +16,9 @@ __all__ = ["Validation", "validate", "predict", "model_coefficients"]
 
 @dataclass(frozen=True, eq=False)
 class Validation:
-    """A measured curve against the prediction of a (fitted) system.
-
-    Attributes
-    ----------
-    curve : Curve
-    prediction : ndarray, shape (n,)
-        Model amplitude (m) at the measured points.
-    mode : int
-        1-based mode used.
-    model_voltage, model_abscissa, model_amplitude : ndarray
-        The model on a fine grid for drawing (all branches, shape (M, B)).
-    model_stable : ndarray of bool, shape (M, B)
+    """A measured ``curve`` against the ``prediction`` (m) of a (fitted) system on the 1-based
+    ``mode``, and the model on a fine grid for drawing (``model_abscissa``; every branch and
+    its stability, shape (M, B)).
     """
 
     curve: Curve
@@ -50,12 +41,7 @@ class Validation:
         return float(np.sqrt(np.mean(e**2))) if e.size else float("nan")
 
     def plot(self, ax=None):
-        """Prediction against data.
-
-        Returns
-        -------
-        matplotlib.axes.Axes
-        """
+        """Prediction against data; returns the Axes."""
         from .plots import plot_validation
 
         return plot_validation(self, ax)
@@ -76,32 +62,15 @@ def model_coefficients(problem: Problem, system: PiezoBeam) -> dict:
 
 
 def predict(system: PiezoBeam, curve: Curve, *, material=None, modal=None, solver=None) -> np.ndarray:
-    """Model amplitude (m) of ``system`` at the points of ``curve`` (nearest stable branch).
-
-    Parameters
-    ----------
-    system : PiezoBeam
-    curve : Curve
-    material : str, optional
-        Default the only piezoelectric material.
-    modal : ModalResult, optional
-        Modes of ``system`` (recomputed if they do not cover the curve).
-
-    Returns
-    -------
-    ndarray, shape (n,)
+    """Model amplitude (m) of ``system`` at the points of ``curve`` (the nearest stable branch);
+    ``modal`` the modes of ``system`` (recomputed if they do not cover the curve).
     """
     return validate(system, curve, material=material, modal=modal, solver=solver).prediction
 
 
 def validate(system: PiezoBeam, curve: Curve, *, material=None, modal=None, solver=None,
              points: int = 200) -> Validation:
-    """Predict ``curve`` with ``system`` and keep the model on a fine grid for plotting.
-
-    Returns
-    -------
-    Validation
-    """
+    """Predict ``curve`` with ``system``, keeping the model on a fine grid for plotting."""
     problem = Problem.build(system, (curve,), material, modal if _covers(modal, curve) else None,
                             solver)
     co = model_coefficients(problem, system)
