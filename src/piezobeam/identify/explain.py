@@ -1,15 +1,9 @@
 """A fit in words: combinations, what they act on, which data would help, the whole report.
 
-The single-mode coefficients the data can see (docs/identification.md):
-
-- eps1 = K3 is proportional to E_c^(2) (times 2 under the printed convention);
-- g = G2 to gamma2 = E0 d2 + E2 d0 + E1 d1 (its sign flipped under the printed convention);
-- d = alpha m + beta c, one number per mode;
-- q (E_c^(1)) and h (gamma1) vanish for a symmetric layout, and in any layout the
-  fundamental harmonic does not see them (they give only a constant and 2 Omega).
-
-So from fundamental-harmonic amplitudes at most E2, gamma2 and one damping value per mode
-(plus a frequency scale) are determined.
+From fundamental-harmonic amplitudes at most E2 (eps1), gamma2 (g), one damping value per
+mode (d = alpha m + beta c) and a frequency scale are determined: q (E_c^(1)) and h (gamma1)
+vanish for a symmetric layout and give only a constant and 2 Omega in any layout
+(docs/identification.md section 5).
 """
 
 from __future__ import annotations

@@ -105,8 +105,8 @@ class JointFitResult(ResultMixin):
         """JSON-ready (docs/json.md, ``identify --experiments``)."""
         keys = ("parameters", "identifiable", "chi2", "dof", "p_value", "consistent", "rank", "singular_values",
                 "correlation", "success", "status", "message", "nfev", "newton")
-        return json_value({"experiments": [dict(e) for e in self.experiments],
-                           **{k: getattr(self, k) for k in keys}})
+        return json_value({"experiments": [dict(e) for e in self.experiments], **{k: getattr(self, k) for k in keys},
+                           "parameters": dict(self.parameters)})
 
     def summary(self) -> str:
         """The estimates with their intervals and verdicts, and the fit per experiment."""

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..results import freeze_arrays
 from ..system import PiezoBeam
 from .coefficients import nonlinear_scalars
 from .data import Curve
@@ -27,6 +28,9 @@ class Validation:
     model_abscissa: np.ndarray
     model_amplitude: np.ndarray
     model_stable: np.ndarray
+
+    def __post_init__(self) -> None:
+        freeze_arrays(self)
 
     @property
     def relative_error(self) -> np.ndarray:
