@@ -26,7 +26,7 @@ from .coefficients import CoefficientTemplates
 from .core import covariance
 from .experiments import newton
 from .observations import readonly as _ro
-from .parameters import UNITS, ParameterSpace, balanced_scales, check_names, with_value
+from .parameters import UNITS, ParameterSpace, balanced_scales, check_names, number, with_value
 from .problem import fitted_material_name
 from .statistics import central_jacobian
 
@@ -198,8 +198,7 @@ def design_experiment(system: PiezoBeam, names, *, candidates=None, noise: float
     ('shifted 20 mm', ['shifted 20 mm', 'symmetric'])
     """
     names = check_names(names)
-    noise = _nonnegative(noise, "noise")
-    noise_floor = _nonnegative(noise_floor, "noise_floor")
+    noise, noise_floor = number(noise, "noise", "non-negative"), number(noise_floor, "noise_floor", "non-negative")
     if noise == 0 and noise_floor == 0:
         raise PiezobeamError("noise: give a relative noise or a noise floor above zero")
     if not (isinstance(harmonics, (int, np.integer)) and harmonics >= 3):
@@ -227,24 +226,8 @@ def _at_nominal(system, material, nominal):
     """The system with the ``nominal`` values; names and numbers checked."""
     for name, value in (nominal or {}).items():
         check_names([name])
-        try:
-            v = float(value)
-        except (TypeError, ValueError):
-            raise PiezobeamError(f"nominal: {name}: expected a number, got {value!r}") from None
-        if not np.isfinite(v):
-            raise PiezobeamError(f"nominal: {name}: expected a finite number, got {value!r}")
-        system = with_value(system, material, name, v)
+        system = with_value(system, material, name, number(value, f"nominal: {name}"))
     return system
-
-
-def _nonnegative(v, name):
-    try:
-        v = float(v)
-    except (TypeError, ValueError):
-        raise PiezobeamError(f"{name}: expected a number, got {v!r}") from None
-    if not (np.isfinite(v) and v >= 0):
-        raise PiezobeamError(f"{name}: must be a non-negative finite number, got {v!r}")
-    return v
 
 
 def _score(system, material, names, cand, noise, floor, H, rtol, counter) -> CandidateScore:

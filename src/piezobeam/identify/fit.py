@@ -18,7 +18,7 @@ import numpy as np
 from ..errors import PiezobeamError
 from .coefficients import scale_stiffness
 from .core import best_of, solve
-from .parameters import FREQUENCY_SCALE, PRIORITY, UNITS, ParameterSpace, check_names, start_points
+from .parameters import FREQUENCY_SCALE, PRIORITY, UNITS, ParameterSpace, check_names, number, start_points
 from .problem import Problem
 from .result import FitResult
 from .statistics import NO_EFFECT, ROBUST_LOSSES, check_loss, independent_set, subspaces
@@ -101,15 +101,15 @@ def fit(system, curves, parameters=("youngs_modulus_2", "d31_2"), *, material=No
     robust = check_loss(loss)
     if calibrate_frequency and natural_frequency_hz is not None:
         raise PiezobeamError("give either calibrate_frequency or natural_frequency_hz, not both")
-    f_scale = _positive(f_scale, "f_scale", "the inlier residual scale of the loss")
+    f_scale = number(f_scale, "f_scale", "positive", "the inlier residual scale of the loss")
     starts = _count(starts, "starts")
-    rtol = _positive(rtol, "rtol", "the rank tolerance")
-    tolerance = _positive(tolerance, "tolerance", "the least-squares tolerance")
+    rtol = number(rtol, "rtol", "positive", "the rank tolerance")
+    tolerance = number(tolerance, "tolerance", "positive", "the least-squares tolerance")
     if max_nfev is not None:
         max_nfev = _count(max_nfev, "max_nfev")
     start = _checked_start(start, names + (("frequency_scale",) if calibrate_frequency else ()))
     if noise is not None:
-        noise = _positive(noise, "noise", "the standard deviation of the measurement error")
+        noise = number(noise, "noise", "positive", "the standard deviation of the measurement error")
     problem = Problem.build(system, curves, material, modal, solver, residuals)
     cal_mode = problem.forward.setups[0].mode if calibration_mode is None else int(calibration_mode) - 1
     if cal_mode not in problem.templates.modes:
@@ -128,17 +128,6 @@ def fit(system, curves, parameters=("youngs_modulus_2", "d31_2"), *, material=No
     return run.execute(starts, seed, rtol, cal_mode, progress, calibrate_frequency)
 
 
-def _positive(value, name: str, what: str) -> float:
-    """``value`` as a float, refused unless finite and positive."""
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise PiezobeamError(f"{name}: expected a number ({what}), got {value!r}") from None
-    if not (np.isfinite(v) and v > 0):
-        raise PiezobeamError(f"{name}: {what} must be a positive finite number, got {value!r}")
-    return v
-
-
 def _count(value, name: str) -> int:
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)) or value < 1:
         raise PiezobeamError(f"{name}: expected a positive integer, got {value!r}")
@@ -155,13 +144,7 @@ def _checked_start(start, fitted) -> dict | None:
             raise PiezobeamError(f"start: {name} is not fitted (fitted: {', '.join(fitted)}); a start value "
                                  "only applies to a fitted parameter: fit it too, or set its value in the "
                                  "system file")
-        try:
-            v = float(value)
-        except (TypeError, ValueError):
-            raise PiezobeamError(f"start: {name}: expected a number, got {value!r}") from None
-        if not np.isfinite(v):
-            raise PiezobeamError(f"start: {name}: expected a finite number, got {value!r}")
-        out[name] = v
+        out[name] = number(value, f"start: {name}")
     return out
 
 

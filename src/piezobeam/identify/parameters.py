@@ -21,7 +21,7 @@ from ..system import Damping, Material, PiezoBeam
 from .coefficients import MATERIAL_PARAMETERS, nonlinear_scalars, scale_material, scale_stiffness
 
 __all__ = ["PARAMETERS", "FREQUENCY_SCALE", "QUANTITIES", "UNITS", "PRIORITY", "ParameterSpace", "check_names",
-           "start_points", "with_value", "balanced_scales"]
+           "number", "start_points", "with_value", "balanced_scales"]
 
 LOSS_PARAMETERS = ("strain_damping_2", "rate_damping_3")
 PARAMETERS = MATERIAL_PARAMETERS + ("alpha", "beta") + LOSS_PARAMETERS
@@ -37,6 +37,19 @@ UNITS = {name: unit for name, (unit, _) in QUANTITIES.items()}
 PRIORITY = (FREQUENCY_SCALE, "youngs_modulus_2", "d31_2", "alpha", "beta", "d31_1", "youngs_modulus_1")
 _ZETA = 1e-3
 SPREAD = 1.5  # decades of the start points either side of the start
+
+
+def number(value, name: str, sign: str = "", what: str = "") -> float:
+    """``value`` as a finite float, ``positive`` or ``non-negative`` if ``sign`` says so; else
+    PiezobeamError naming ``name`` (and ``what`` it is)."""
+    about = f" ({what})" if what else ""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise PiezobeamError(f"{name}: expected a number{about}, got {value!r}") from None
+    if not (np.isfinite(v) and (v > 0 if sign == "positive" else v >= 0 if sign else True)):
+        raise PiezobeamError(f"{name}: expected a {sign + ' ' if sign else ''}finite number{about}, got {value!r}")
+    return v
 
 
 def check_names(names) -> tuple[str, ...]:
