@@ -61,7 +61,7 @@ def summarise(run, sub, best, x_full, rtol, cal_mode, calibrated, start_costs,
         loss=run.loss, convention=problem.system.convention, material=problem.material,
         system=fitted_system, curves=problem.curves, predictions=predictions,
         calibration=cal,
-        warnings=tuple(_warnings(params, names_bad, predictions, best, cov, determined, space)
+        warnings=tuple(_warnings(params, names_bad, predictions, best, stats.correlation, space)
                        + _data_warnings(problem.curves) + _verdict_warnings(params, gof)
                        + list(_alternative_warnings(alternatives, problem))),
         alternatives=tuple(alternatives),
@@ -201,7 +201,7 @@ def _alternative_warnings(alternatives, problem) -> tuple:
             f"{text}{hint}",)
 
 
-def _warnings(params, bad, predictions, best, cov, identifiable, space) -> list[str]:
+def _warnings(params, bad, predictions, best, correlation, space) -> list[str]:
     out = []
     for n in bad:
         e = params[n]
@@ -218,15 +218,10 @@ def _warnings(params, bad, predictions, best, cov, identifiable, space) -> list[
                    "(penalised residuals)")
     if not best.success:
         out.append(f"least squares did not converge: {best.message}")
-    idx = np.flatnonzero(identifiable)
-    if idx.size > 1:
-        d = np.sqrt(np.maximum(np.diag(cov)[idx], 1e-300))
-        c = cov[np.ix_(idx, idx)] / np.outer(d, d)
-        iu = np.triu_indices(idx.size, 1)
-        for a, b, rho in zip(idx[iu[0]], idx[iu[1]], c[iu]):
-            if abs(rho) > 0.99:
-                out.append(f"{space.names[a]} and {space.names[b]} are strongly correlated "
-                           f"(correlation {rho:+.4f}): the data fix mainly a combination")
+    for a, b in zip(*np.triu_indices(len(space.names), 1)):
+        if abs(correlation[a, b]) > 0.99:  # NaN (not determined) never is
+            out.append(f"{space.names[a]} and {space.names[b]} are strongly correlated "
+                       f"(correlation {correlation[a, b]:+.4f}): the data fix mainly a combination")
     return out
 
 
