@@ -7,8 +7,8 @@ from pathlib import Path
 import click
 
 from ..errors import PiezobeamError
-from ..identify import LOSSES, PARAMETERS, RESIDUALS, fit, read_measurements
-from ..identify.parameters import check_names
+from ..identify import LOSSES, PARAMETERS, RESIDUALS, explain, fit, read_measurements
+from ..identify.parameters import QUANTITIES, check_names
 from ..identify.problem import check_points
 from ..system import dumps
 from ..system.units import to_si
@@ -116,7 +116,7 @@ def command(data, manifest, separate, config, names, start_text, material, point
     if write_config is not None:
         _write(write_config, lambda: write_config.write_text(dumps(result.system), encoding="utf-8"))
     if plot_path is not None:
-        _write(plot_path, lambda: result.plot().savefig(plot_path, dpi=150))
+        _write(plot_path, lambda: result.plot_overview().savefig(plot_path, dpi=150))
     if validation_plot is not None and validations:
         _write(validation_plot, lambda: _validation_figure(validations).savefig(validation_plot, dpi=150))
     if as_json:
@@ -126,7 +126,7 @@ def command(data, manifest, separate, config, names, start_text, material, point
         out.update({k: v.to_dict() for k, v in extra.items()})
         emit_json(out)
         return
-    click.echo(result.summary())
+    click.echo(explain(result))
     for v in validations:
         click.echo(f"validation: {v.curve.name} (mode {v.mode}, {len(v.curve)} points): "
                    f"rms relative error {100 * v.rms_relative_error:.2f} %")
@@ -162,10 +162,6 @@ def _joint(manifest, names, separate, start_text, calibrate, starts, seed, conve
         click.echo(value.summary())
 
 
-_KINDS = {"youngs_modulus_1": "pressure", "youngs_modulus_2": "pressure", "d31_1": "d31",
-          "d31_2": "d31", "alpha": "rate", "beta": "time"}
-
-
 def _starts(text, option="--start", allow_labels=False):
     """``name=value,...`` -> dict of SI values (values may carry units); errors name ``option``.
 
@@ -181,7 +177,7 @@ def _starts(text, option="--start", allow_labels=False):
         base = name.split("[", 1)[0] if allow_labels else name
         check_names([base])
         try:
-            out[name] = to_si(value.strip().strip("'\""), _KINDS[base])
+            out[name] = to_si(value.strip().strip("'\""), QUANTITIES[base][1])
         except ValueError as err:
             raise PiezobeamError(f"{option}: {name}: {err}") from None
     return out

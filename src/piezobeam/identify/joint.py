@@ -4,31 +4,27 @@ The experiments (:mod:`piezobeam.identify.experiments`: a system, its measured h
 a forward model each) are fitted together; the residuals are their weighted residuals side
 by side, so the cost is chi^2 with the noise the records carry.  The parameters: material
 ones shared by every experiment (``shared``), damping and a frequency scale per experiment
-(``separate``, labelled ``alpha[NAME]``).  The Jacobian is the fit's
-:func:`~piezobeam.identify.statistics.central_jacobian`, the covariance and rank analysis the
-fit's :func:`~piezobeam.identify.statistics.subspaces` and
-:func:`~piezobeam.identify.statistics.pseudo_covariance`, the verdicts the fit's
-:func:`~piezobeam.identify.goodness.parameter_verdict` with the chi-square test.
+(``separate``, labelled ``alpha[NAME]``).  Jacobian by
+:func:`~piezobeam.identify.statistics.central_jacobian`; the least squares, covariance and
+verdicts are the single fit's (:mod:`piezobeam.identify.core`), with the chi-square test.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
-from types import MappingProxyType, SimpleNamespace
+from types import MappingProxyType
 
 import numpy as np
 from scipy import stats
-from scipy.optimize import least_squares
 
 from ..errors import PiezobeamError
+from ..results import ResultMixin, Status, json_value
 from .coefficients import MATERIAL_PARAMETERS
+from .core import best_of, covariance, estimates, solve
 from .experiments import FORWARD_MODELS, PENALTY, Experiment, _Setup, _system_at
-from .fit import start_points
-from .goodness import LEVEL, interval_quantile, parameter_verdict
-from .parameters import FREQUENCY_SCALE, UNITS, check_names
-from .result import Estimate
-from .statistics import central_jacobian, pseudo_covariance, subspaces
-from .observations import readonly as _ro
+from .goodness import LEVEL, interval_quantile
+from .parameters import FREQUENCY_SCALE, UNITS, check_names, start_points
+from .statistics import central_jacobian
 
 __all__ = ["Experiment", "JointFitResult", "fit_experiments", "FORWARD_MODELS"]
 
@@ -36,40 +32,26 @@ _FD_STEP = 1e-5
 
 
 @dataclass(frozen=True, eq=False)
-class JointFitResult:
+class JointFitResult(ResultMixin):
     """Result of :func:`fit_experiments`.
 
     Attributes
     ----------
     labels : tuple of str
-        Fitted parameters: shared names, then ``NAME[EXPERIMENT]`` for the separate ones.
+        Shared names, then ``NAME[EXPERIMENT]`` for the separate ones.
     parameters : mapping
-        label -> :class:`~piezobeam.identify.result.Estimate` (SI; 95 % intervals, verdicts).
+        label -> :class:`~piezobeam.identify.result.Estimate`.
     experiments : tuple of dict
-        Per experiment: ``name``, ``model``, ``modes``, ``harmonics``, ``record``,
+        Per experiment ``name``, ``model``, ``modes``, ``harmonics``, ``record``,
         ``observations``, ``chi2``, ``rms`` (of its weighted residuals).
-    chi2 : float
-        Sum of squared weighted residuals at the solution.
-    dof : int
-        Observations minus the rank.
-    p_value : float
-        Upper tail of chi^2(dof) at ``chi2``.
-    consistent : bool
-        p_value >= 0.01: the models describe the data within the noise the records carry.
-    rank : int
-    singular_values : ndarray, shape (p,)
-        Of the column-scaled Jacobian.
-    correlation : ndarray, shape (p, p)
-        NaN for parameters not determined individually.
-    residuals : ndarray, shape (N,)
+    chi2, dof, p_value, consistent
+        The chi-square test against the noise of the records (consistent: p >= 0.01).
+    rank, singular_values, correlation
+        The identifiability analysis (correlation NaN where not determined individually).
     systems : tuple of PiezoBeam
         Every experiment's system at the fitted values.
-    success : bool
-    message : str
-    nfev : int
-        Residual evaluations.
-    newton : int
-        Newton runs on the balance.
+    nfev, newton : int
+        Residual evaluations; Newton runs on the balance.
     """
 
     labels: tuple
@@ -89,6 +71,8 @@ class JointFitResult:
     nfev: int = 0
     newton: int = 0
     inputs: MappingProxyType = field(repr=False, default_factory=lambda: MappingProxyType({}))
+
+    _counters = ("nfev", "newton")
 
     @property
     def identifiable(self) -> tuple:
@@ -113,16 +97,16 @@ class JointFitResult:
                               tolerance=i["tolerance"], hold={label: value})
         return sub.chi2, sub.values
 
+    @property
+    def status(self) -> Status:
+        return Status.of(self.success, Status.NOT_CONVERGED)
 
     def to_dict(self) -> dict:
         """JSON-ready (docs/json.md, ``identify --experiments``)."""
-        return {"parameters": {n: e.to_dict() for n, e in self.parameters.items()},
-                "identifiable": list(self.identifiable), "experiments": [dict(e) for e in self.experiments],
-                "chi2": self.chi2, "dof": self.dof, "p_value": self.p_value, "consistent": self.consistent,
-                "rank": self.rank, "singular_values": self.singular_values.tolist(),
-                "correlation": [[None if not np.isfinite(v) else float(v) for v in row]
-                                for row in self.correlation],
-                "success": self.success, "message": self.message, "nfev": self.nfev, "newton": self.newton}
+        keys = ("parameters", "identifiable", "chi2", "dof", "p_value", "consistent", "rank", "singular_values",
+                "correlation", "success", "status", "message", "nfev", "newton")
+        return json_value({"experiments": [dict(e) for e in self.experiments], **{k: getattr(self, k) for k in keys},
+                           "parameters": dict(self.parameters)})
 
     def summary(self) -> str:
         """The estimates with their intervals and verdicts, and the fit per experiment."""
@@ -167,23 +151,17 @@ def fit_experiments(experiments, shared=("youngs_modulus_2", "d31_2"), separate=
     Parameters
     ----------
     experiments : sequence of Experiment
-    shared : sequence of str or str
-        Material parameters (``youngs_modulus_1/2``, ``d31_1/2``) shared by every experiment.
-    separate : sequence of str or str
-        ``alpha``, ``beta`` fitted per experiment.
+    shared, separate : sequence of str or str
+        Material parameters shared by every experiment; ``alpha``, ``beta`` per experiment.
     start : dict, optional
-        label (``d31_1``, ``alpha[NAME]``) or, for a separate parameter, its bare name (every
-        experiment) -> starting value, SI.  Default: each experiment's system.
+        label (``d31_1``, ``alpha[NAME]``, or a bare separate name for every experiment) ->
+        starting value, SI; default each experiment's system.
     calibrate_frequency : bool
-        Also fit a frequency scale s per experiment (stiffness x s^2, ``frequency_scale[NAME]``).
-    starts : int
-        The start and ``starts - 1`` spread points (as :func:`~piezobeam.identify.fit`).
-    rtol : float
-        Rank tolerance.
-    tolerance : float
-        ftol = xtol = gtol of least squares.
+        Also fit a frequency scale per experiment (``frequency_scale[NAME]``).
+    starts, seed, rtol, tolerance, max_nfev
+        As for :func:`~piezobeam.identify.fit`.
     hold : dict, optional
-        label -> value (SI): parameters held there, not fitted (a profile's grid point).
+        label -> value (SI) held, not fitted (a profile's grid point).
 
     Returns
     -------
@@ -275,41 +253,25 @@ class _JointProblem:
     def solve(self, starts, seed, rtol, tolerance, max_nfev) -> JointFitResult:
         self.nfev = 0
         x0 = self.start / self.scale
-        probe = SimpleNamespace(names=tuple(self.base), x_bounds=(self.lower, self.upper))
         runs = []
-        for x in start_points(probe, x0, max(starts, 1), seed):
+        for x in start_points(self.base, x0, (self.lower, self.upper), max(starts, 1), seed):
             for s in self.setups:
                 s.states.clear()
-            runs.append(least_squares(self.residuals, x, jac=self.jacobian, bounds=(self.lower, self.upper),
-                                      method="trf", x_scale=1.0, ftol=tolerance, xtol=tolerance, gtol=tolerance,
-                                      max_nfev=max_nfev or 30 + 10 * x.size))
-        best = min(runs, key=lambda r: r.cost)
+            runs.append(solve(self.residuals, self.jacobian, x, (self.lower, self.upper), tolerance=tolerance,
+                              max_nfev=max_nfev or 30 + 10 * x.size))
+        best = best_of(runs)
         J = self.jacobian(best.x)
         r = self.residuals(best.x)  # last: the states and sizes of the solution
         return self._result(best, r, J, rtol)
 
     def _result(self, best, r, J, rtol) -> JointFitResult:
-        data = subspaces(J, rtol)
-        cov = pseudo_covariance(data, 1.0)
-        chi2, dof = float(r @ r), int(r.size - data.rank)
+        cov = covariance(J, r, rtol, sigma2=1.0)  # residuals in standard errors
+        chi2, dof = float(r @ r), int(r.size - cov.data.rank)
         p = float(stats.chi2.sf(chi2, dof)) if dof > 0 else float("nan")
         consistent = bool(dof > 0 and p >= LEVEL)
-        q = interval_quantile(dof, True)
-        values = best.x * self.scale
-        est, sd = {}, np.sqrt(np.clip(np.diag(cov), 0, None))
-        for i, (label, b) in enumerate(zip(self.labels, self.base)):
-            err = float(sd[i] * self.scale[i]) if data.determined[i] else None
-            if err is None:
-                verdict = SimpleNamespace(identified=False, interval=None,
-                                          reason="the data determine it only in a combination with others")
-            else:
-                verdict = parameter_verdict(float(values[i]), err, q, consistent, UNITS[b])
-            est[label] = Estimate(label, float(values[i]), err, float(self.start[i]), UNITS[b],
-                                  verdict.identified, True, bool(data.determined[i]), verdict.interval,
-                                  verdict.reason)
-        corr = np.full((len(self.labels),) * 2, np.nan)
-        ok = data.determined & (sd > 0)
-        corr[np.ix_(ok, ok)] = cov[np.ix_(ok, ok)] / np.outer(sd[ok], sd[ok])
+        units = [UNITS[b] for b in self.base]
+        est = estimates(self.labels, units, best.x * self.scale, self.start, cov.stderr * self.scale,
+                        cov.determined, [True] * len(self.labels), interval_quantile(dof, True), consistent)
         experiments, start = [], 0
         for s, n in zip(self.setups, self.sizes):
             part = r[start:start + n]
@@ -323,7 +285,8 @@ class _JointProblem:
         success = bool(best.success) and failed == 0
         message = best.message + (f"; {failed} observation(s) without a steady state" if failed else "")
         return JointFitResult(tuple(self.labels), MappingProxyType(est), tuple(experiments), chi2, dof, p,
-                              consistent, int(data.rank), _ro(data.singular_values), _ro(corr), _ro(r),
+                              consistent, int(cov.data.rank), cov.data.singular_values,
+                              cov.correlation, r,
                               systems, success, message, int(self.nfev), int(self.counter[0]))
 
 

@@ -35,9 +35,11 @@ from __future__ import annotations
 
 import tomllib
 from pathlib import Path
+from typing import Any
 
 from .._textfiles import read_text
 from ..errors import DataError, PiezobeamError
+from ..system import PiezoBeam
 from .candidates import Candidate, layout
 from .experiments import Experiment
 from .observations import read_harmonics
@@ -54,26 +56,10 @@ _FIT_KEYS = {"shared", "separate", "calibrate_frequency"}
 
 
 def read_manifest(path, convention: str | None = None, system=None) -> tuple[tuple, dict]:
-    """The experiments of a manifest and its ``[fit]`` options.
-
-    Parameters
-    ----------
-    path : str or Path
-    convention : {'consistent', 'paper'}, optional
-        Overrides every system's convention.
-    system : PiezoBeam, optional
-        The system of experiments that name none (default the paper's set-up).
-
-    Returns
-    -------
-    experiments : tuple of Experiment
-    options : dict
-        ``shared``, ``separate``, ``calibrate_frequency`` as given (keys present only if given).
-
-    Raises
-    ------
-    DataError
-        ``manifest.toml: experiment[1].modes: ...``.
+    """The experiments of a manifest and its ``[fit]`` options (``shared``, ``separate``,
+    ``calibrate_frequency``, present only if given); ``convention`` overrides every system's,
+    ``system`` is that of experiments naming none (default the paper's set-up).  DataError
+    naming the file, experiment and key (``manifest.toml: experiment[1].modes: ...``).
     """
     path = Path(path)
     try:
@@ -86,18 +72,20 @@ def read_manifest(path, convention: str | None = None, system=None) -> tuple[tup
     options = dict(doc.get("fit", {}))
     bad = set(options) - _FIT_KEYS
     if bad:
-        raise DataError(f"{path}: fit: unknown key(s) {', '.join(sorted(bad))}; expected {', '.join(sorted(_FIT_KEYS))}")
+        raise DataError(f"{path}: fit: unknown key(s) {', '.join(sorted(bad))}; "
+                        f"expected {', '.join(sorted(_FIT_KEYS))}")
     tables = doc.get("experiment", [])
     if not isinstance(tables, list) or not tables:
         raise DataError(f"{path}: no [[experiment]] tables")
     return tuple(_experiment(path, i, t, convention, system) for i, t in enumerate(tables)), options
 
 
-def _experiment(path: Path, i: int, table: dict, convention, default) -> Experiment:
+def _experiment(path: Path, i: int, table: dict[str, Any], convention, default) -> Experiment:
     where = f"{path}: experiment[{i}]"
     bad = set(table) - _EXPERIMENT_KEYS
     if bad:
-        raise DataError(f"{where}: unknown key(s) {', '.join(sorted(bad))}; expected {', '.join(sorted(_EXPERIMENT_KEYS))}")
+        raise DataError(f"{where}: unknown key(s) {', '.join(sorted(bad))}; "
+                        f"expected {', '.join(sorted(_EXPERIMENT_KEYS))}")
     if "data" not in table and not table.get("sweep"):
         raise DataError(f"{where}: data: a harmonics table (CSV) is needed (or sweeps)")
     from ..system import default_system, load
@@ -106,6 +94,8 @@ def _experiment(path: Path, i: int, table: dict, convention, default) -> Experim
     try:
         system = (load(path.parent / table["system"]) if "system" in table else
                   default if default is not None else default_system())
+        if not isinstance(system, PiezoBeam):
+            raise DataError(f"{where}: system: a piezo-beam system file is needed, got a {type(system).__name__}")
         if convention is not None:
             system = system.with_convention(convention)
         shift = _number(table.get("shift_mm", 0.0), where, "shift_mm") * 1e-3
