@@ -61,7 +61,7 @@ def beam_like(n: int = 4, f1: float = 15.58, eps1: float = -3.8e9, alpha: float 
     rng = np.random.default_rng(seed)
     scale = np.outer(np.arange(1, n + 1), np.arange(1, n + 1))
     raw = rng.uniform(0.2, 1.0, (n, n, n, n)) * np.einsum("ij,kl->ijkl", scale, scale) / 4.0
-    k3 = sum(raw.transpose(p) for p in _permutations4()) / 24.0
+    k3 = np.sum([raw.transpose(p) for p in _permutations4()], axis=0) / 24.0
     k3 *= eps1 / k3[0, 0, 0, 0]
     sign = (-1.0) ** np.arange(n)
     return ReducedModel(

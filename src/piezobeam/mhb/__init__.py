@@ -17,9 +17,9 @@ u = U cos(Omega t)); it knows nothing about piezoceramics.
 
 from .backbone import backbone
 from .balance import Balance
+from .jumps import Jump, jump_destinations
 from .model import PolynomialModel, SteadyModel, oscillator_model
 from .response import frequency_response, refine_state, voltage_response
-from .jumps import Jump, jump_destinations
 from .result import Bifurcation, Status, SteadyPath
 from .simulate import Simulation, monodromy, orbit_start, periodic_orbit, simulate
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.linalg
@@ -15,6 +16,11 @@ from .continuation import trace
 from .harmonics import with_harmonics
 from .problems import FreeProblem
 from .response import _number, _settings
+
+if TYPE_CHECKING:
+    from .continuation import Settings
+    from .model import SteadyModel
+    from .result import SteadyPath
 
 __all__ = ["backbone", "linear_mode"]
 
@@ -45,8 +51,10 @@ def linear_mode(model, mode):
     return math.sqrt(values[mode]), phi
 
 
-def backbone(model, *, mode, harmonics=5, amplitude_max, share_tolerance=1e-3, max_harmonics=25,
-             step=None, max_steps=None, tolerance=None, settings=None):
+def backbone(model: SteadyModel, *, mode: int, harmonics: int | str = 5, amplitude_max: float,
+             share_tolerance: float = 1e-3, max_harmonics: int = 25, step: float | None = None,
+             max_steps: int | None = None, tolerance: float | None = None,
+             settings: Settings | None = None) -> SteadyPath:
     """The backbone of mode ``mode``: free undamped periodic motions (D = 0, U = 0), continued in amplitude.
 
     The frequency is an unknown; a phase condition fixes the time origin (the mode's harmonic-1

@@ -150,14 +150,15 @@ def tangent(Gy, s, reference, lu=None):
 
 
 class _Tracer:
-    def __init__(self, problem, settings, observe):
+    def __init__(self, problem, settings, observe, direction):
         self.problem, self.settings, self.observe = problem, settings, observe
+        self.direction = direction
         self.out = Trace()
         self.lo, self.hi = problem.bounds
         self.w = np.asarray(problem.monitor, dtype=float)
         self.curvature = None
 
-    def start(self, y_guess, start_value, direction):
+    def start(self, y_guess, start_value):
         self.s = np.asarray(self.problem.scale(y_guess), dtype=float)
         got = correct(self.problem, y_guess, self.w, start_value, self.s, self.settings, self.out.counters)
         if got is None:
@@ -165,7 +166,7 @@ class _Tracer:
             return False
         y, Gy, it = got
         self.s = np.maximum(self.s, self.problem.scale(y))
-        ref = direction * self.w * self.s
+        ref = self.direction * self.w * self.s
         self.t = tangent(Gy, self.s, ref / np.linalg.norm(ref))
         self._accept(y, Gy, self.t, it)
         return True
@@ -276,8 +277,7 @@ def trace(problem, y_guess, *, start_value, direction=+1, settings=Settings(), o
     -------
     Trace
     """
-    tracer = _Tracer(problem, settings, observe)
-    tracer.direction = direction
-    if not tracer.start(np.asarray(y_guess, dtype=float), start_value, direction):
+    tracer = _Tracer(problem, settings, observe, direction)
+    if not tracer.start(np.asarray(y_guess, dtype=float), start_value):
         return tracer.out
     return tracer.run()

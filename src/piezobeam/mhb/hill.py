@@ -11,11 +11,12 @@ effective periodic matrices M + df/da(t) and D + df/dv(t) replace M and D:
     Delta_2 = I (x) M + T[df/da],
     Delta_1 = 2 Omega (nabla (x) M + T[df/da] nabla) + I (x) D + T[df/dv],
 
-T[g] = P diag(g) S the harmonic (Toeplitz) matrix of a periodic coefficient.  Of its 2 n (2H+1) eigenvalues, the 2n Floquet exponents
-are those whose eigenvectors are centred on harmonic 0: each eigenvector is written in the
-complex harmonics e^(i k tau), k = -H..H, its weight centroid is computed, and the exponents
-with the smallest |centroid| are taken (near-ties broken towards |Im lambda| <= Omega / 2), skipping copies lambda + i j Omega (j != 0) of one
-already taken (at a period doubling two copies sit at centroid +-1/2).
+T[g] = P diag(g) S the harmonic (Toeplitz) matrix of a periodic coefficient.  Of its
+2 n (2H+1) eigenvalues, the 2n Floquet exponents are those whose eigenvectors are centred on
+harmonic 0: each eigenvector is written in the complex harmonics e^(i k tau), k = -H..H, its
+weight centroid is computed, and the exponents with the smallest |centroid| are taken
+(near-ties broken towards |Im lambda| <= Omega / 2), skipping copies lambda + i j Omega
+(j != 0) of one already taken (at a period doubling two copies sit at centroid +-1/2).
 Floquet multipliers are exp(lambda T), T = 2 pi / Omega.  Large Hill matrices (FE models)
 are not solved in full: shift-invert Arnoldi gives the eigenvalues nearest zero (all those
 within |lambda| < Omega), among them the least damped exponents that decide stability, and
@@ -90,7 +91,8 @@ def _operators(balance, omega, damped, state=None):
         blocks = balance.toeplitz_blocks(jv)
         if ja is not None:
             d2 = d2 + balance.pattern_matrix(balance.toeplitz_blocks(ja))
-            blocks = blocks + 2 * omega * balance.toeplitz_blocks(ja, balance.basis.synthesis @ balance.basis.derivative)
+            rate = balance.basis.synthesis @ balance.basis.derivative
+            blocks = blocks + 2 * omega * balance.toeplitz_blocks(ja, rate)
         d1 = d1 + balance.pattern_matrix(blocks)
     return d1, d2
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -19,8 +20,11 @@ from ..errors import PiezobeamError
 from .balance import Balance
 from .hill import GROWTH_TOLERANCE
 from .response import refine_state
-from .result import _frozen, _json
+from .result import SteadyPath, _frozen, _json
 from .simulate import orbit_start, simulate
+
+if TYPE_CHECKING:
+    from .model import SteadyModel
 
 __all__ = ["Jump", "jump_destinations"]
 
@@ -91,7 +95,8 @@ def _settle(model, frequency_hz, voltage, state, harmonics, chunk, max_periods, 
     return run, periods, False
 
 
-def jump_destinations(path, model, *, offset=1e-4, chunk=40, max_periods=4000, settle_tolerance=1e-3):
+def jump_destinations(path: SteadyPath, model: SteadyModel, *, offset: float = 1e-4, chunk: int = 40,
+                      max_periods: int = 4000, settle_tolerance: float = 1e-3) -> tuple[Jump, ...]:
     """The destination of the slow sweep's jump at every fold of a frequency path.
 
     Parameters

@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..errors import PiezobeamError
 from ._assemble import Observer, assemble
@@ -12,6 +14,10 @@ from .balance import Balance
 from .continuation import Settings, Status, trace
 from .harmonics import with_harmonics
 from .problems import FrequencyProblem, VoltageProblem
+
+if TYPE_CHECKING:
+    from .model import SteadyModel
+    from .result import SteadyPath
 
 __all__ = ["frequency_response", "voltage_response", "refine_state"]
 
@@ -71,9 +77,11 @@ def _forced(problem, start, direction, guess, *, parameter, stability, settings,
                     share_tolerance=share_tolerance, stability=stability, locate_bifurcations=bifurcations)
 
 
-def frequency_response(model, *, voltage, band_hz, harmonics=5, stability=True, bifurcations=True,
-                       reverse=False, amplitude_max_m=None, share_tolerance=1e-3, max_harmonics=25,
-                       step=None, max_steps=None, tolerance=None, settings=None):
+def frequency_response(model: SteadyModel, *, voltage: float, band_hz: ArrayLike, harmonics: int | str = 5,
+                       stability: bool = True, bifurcations: bool = True, reverse: bool = False,
+                       amplitude_max_m: float | None = None, share_tolerance: float = 1e-3,
+                       max_harmonics: int = 25, step: float | None = None, max_steps: int | None = None,
+                       tolerance: float | None = None, settings: Settings | None = None) -> SteadyPath:
     """Periodic steady states of ``model`` continued in frequency through a band.
 
     Pseudo-arclength continuation of the multi-harmonic balance (harmonics 0..H, AFT, exact
@@ -143,9 +151,11 @@ def frequency_response(model, *, voltage, band_hz, harmonics=5, stability=True, 
     return with_harmonics(run, harmonics, max_harmonics)
 
 
-def voltage_response(model, *, frequency_hz, voltage_max, harmonics=5, voltage_min=0.0, stability=True,
-                     bifurcations=True, amplitude_max_m=None, share_tolerance=1e-3, max_harmonics=25,
-                     step=None, max_steps=None, tolerance=None, settings=None):
+def voltage_response(model: SteadyModel, *, frequency_hz: float, voltage_max: float, harmonics: int | str = 5,
+                     voltage_min: float = 0.0, stability: bool = True, bifurcations: bool = True,
+                     amplitude_max_m: float | None = None, share_tolerance: float = 1e-3,
+                     max_harmonics: int = 25, step: float | None = None, max_steps: int | None = None,
+                     tolerance: float | None = None, settings: Settings | None = None) -> SteadyPath:
     """Periodic steady states of ``model`` at one frequency, continued in voltage.
 
     Parameters
@@ -186,7 +196,8 @@ def voltage_response(model, *, frequency_hz, voltage_max, harmonics=5, voltage_m
     return with_harmonics(run, harmonics, max_harmonics)
 
 
-def refine_state(balance, x, *, omega, voltage, stability=False, tolerance=1e-10, max_iterations=20):
+def refine_state(balance: Balance, x: ArrayLike, *, omega: float, voltage: float, stability: bool = False,
+                 tolerance: float = 1e-10, max_iterations: int = 20):
     """Newton on the balance at fixed (Omega, U) from ``x``: the steady state nearby.
 
     Parameters

@@ -49,7 +49,7 @@ class Bifurcation:
     amplitude_m: float
     index: int
     located: bool = True
-    coefficients: np.ndarray = field(default=None, repr=False, compare=False)
+    coefficients: np.ndarray | None = field(default=None, repr=False, compare=False)
 
     def __post_init__(self):
         if self.coefficients is not None:

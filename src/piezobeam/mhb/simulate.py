@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.sparse as sp
@@ -31,6 +32,11 @@ from ..errors import PiezobeamError
 from .model import is_sparse_model, linear_part, model_rates
 from .output import harmonic_magnitudes
 from .result import _frozen
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
+
+    from .model import SteadyModel
 
 __all__ = ["Simulation", "simulate", "monodromy", "periodic_orbit", "orbit_start"]
 
@@ -158,7 +164,7 @@ def _integrate(dyn, y0, t_span, t_eval, variational, rtol, atol, method):
     return solve_ivp(rhs, t_span, y0, method=method, t_eval=t_eval, rtol=rtol, atol=atol)
 
 
-def orbit_start(coefficients, *, omega):
+def orbit_start(coefficients: ArrayLike, *, omega: float) -> np.ndarray:
     """(q(0), q'(0)), shape (2n,), of the periodic state with harmonic coefficients (2H+1, n) at Omega (rad/s)."""
     c = np.asarray(coefficients, dtype=float)
     k = np.arange(1, (c.shape[0] - 1) // 2 + 1)
@@ -250,8 +256,10 @@ def _last_period_coefficients(q, samples, harmonics):
     return c
 
 
-def simulate(model, *, frequency_hz, voltage, periods, initial=None, samples_per_period=64, harmonics=7,
-             monodromy=False, rtol=1e-10, atol=1e-13, method="DOP853"):
+def simulate(model: SteadyModel, *, frequency_hz: float, voltage: float, periods: int,
+             initial: ArrayLike | None = None, samples_per_period: int = 64, harmonics: int = 7,
+             monodromy: bool = False, rtol: float = 1e-10, atol: float = 1e-13,
+             method: str = "DOP853") -> Simulation:
     """Integrate ``model`` in time under u = U cos(Omega t).
 
     Parameters
@@ -337,7 +345,8 @@ def _failed(model, frequency_hz, voltage, periods, sol, dyn):
                       success=False, message=f"integration failed: {sol.message}", nfev=dyn.nfev)
 
 
-def monodromy(model, *, frequency_hz, voltage, state, rtol=1e-12, atol=1e-14, method="DOP853"):
+def monodromy(model: SteadyModel, *, frequency_hz: float, voltage: float, state: ArrayLike, rtol: float = 1e-12,
+              atol: float = 1e-14, method: str = "DOP853"):
     """One period from ``state`` = (q(0), q'(0)) with the variational equations.
 
     Returns
@@ -356,8 +365,9 @@ def monodromy(model, *, frequency_hz, voltage, state, rtol=1e-12, atol=1e-14, me
     return sol.y[: 2 * n, -1], sol.y[2 * n:, -1].reshape(2 * n, 2 * n)
 
 
-def periodic_orbit(model, *, frequency_hz, voltage, state, tolerance=1e-11, max_iterations=15, rtol=1e-12,
-                   atol=1e-14, method="DOP853"):
+def periodic_orbit(model: SteadyModel, *, frequency_hz: float, voltage: float, state: ArrayLike,
+                   tolerance: float = 1e-11, max_iterations: int = 15, rtol: float = 1e-12, atol: float = 1e-14,
+                   method: str = "DOP853"):
     """The T-periodic orbit near ``state`` by Newton shooting, and its Floquet multipliers.
 
     Parameters
@@ -380,13 +390,16 @@ def periodic_orbit(model, *, frequency_hz, voltage, state, tolerance=1e-11, max_
         When shooting does not converge.
     """
     y = np.asarray(state, dtype=float).copy()
-    kw = dict(frequency_hz=frequency_hz, voltage=voltage, rtol=rtol, atol=atol, method=method)
+    def period(state):
+        return monodromy(model, frequency_hz=frequency_hz, voltage=voltage, state=state, rtol=rtol, atol=atol,
+                         method=method)
+
     for _ in range(int(max_iterations)):
-        end, matrix = monodromy(model, state=y, **kw)
+        end, matrix = period(y)
         step = np.linalg.solve(matrix - np.eye(y.size), y - end)
         y = y + step
         if np.abs(step).max() <= tolerance * max(1.0, float(np.abs(y).max())):
-            _, matrix = monodromy(model, state=y, **kw)
+            _, matrix = period(y)
             mult = np.linalg.eigvals(matrix)
             return y, mult[np.argsort(-np.abs(mult), kind="stable")]
     raise PiezobeamError(f"periodic_orbit: shooting did not converge in {max_iterations} iterations "

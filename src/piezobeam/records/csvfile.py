@@ -45,7 +45,9 @@ def read_csv(path) -> list[Record]:
 def parse_csv(text: str, source: str = "<string>") -> list[Record]:
     """Parse the text of a CSV time record; ``source`` names it in messages."""
     lines = text.splitlines()
-    headers, steps, notes = {}, [], []
+    headers: dict[str, tuple[str, int]] = {}
+    steps: list[tuple[str, int]] = []
+    notes: list[str] = []
     header_at = None
     for number, line in enumerate(lines, start=1):
         stripped = line.strip()

@@ -157,7 +157,7 @@ def _settled_start(record, columns, starts, w, harmonics, tol) -> int:
     if last is None:
         return 0
     sigma = np.median([f.sigma for f in fits[len(fits) // 2:] if f is not None])
-    scale = max(np.linalg.norm(last.phasors), 1e-300)
+    scale = max(float(np.linalg.norm(last.phasors)), 1e-300)
     limit = tol + 3.0 * sigma * math.sqrt((2 + 8 * harmonics) / last.samples) / scale
     start = len(fits) - 1
     for j in range(len(fits) - 1, -1, -1):
@@ -202,12 +202,12 @@ def _one(record: Record, harmonics, reference, tol, min_periods, window_periods,
     if fit is None:
         raise DataError(f"{record.where(a)}: {record.context}too few valid samples in the steady part")
     half = sample(first + used // 2)
-    halves = fit_windows(columns[a:b], record.response[a:b], [0, half - a, b - a])
+    first_half, second_half = fit_windows(columns[a:b], record.response[a:b], [0, half - a, b - a])
     drift = float("nan")
-    if all(h is not None for h in halves):
-        scale = max(np.linalg.norm(fit.phasors), 1e-300)
-        drift = float(np.linalg.norm(halves[0].phasors - halves[1].phasors) / scale)
-        noise = 3.0 * fit.sigma * math.sqrt((2 + 8 * harmonics) / halves[0].samples) / scale
+    if first_half is not None and second_half is not None:
+        scale = max(float(np.linalg.norm(fit.phasors)), 1e-300)
+        drift = float(np.linalg.norm(first_half.phasors - second_half.phasors) / scale)
+        noise = 3.0 * fit.sigma * math.sqrt((2 + 8 * harmonics) / first_half.samples) / scale
         settled = settled and drift <= tol + noise
     return _harmonics(record, fit, columns, a, b, f, harmonics, reference, drift, settled, first, used)
 

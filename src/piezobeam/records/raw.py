@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -21,7 +22,7 @@ from .steps import Step, steps_from_drive
 __all__ = ["RawRecord", "HEADER_KEYS", "assemble", "column_unit_factor"]
 
 #: Header keys -> the kind of quantity they hold (None: text).
-HEADER_KEYS = {"sample_rate": "frequency", "frequency": "frequency", "voltage": "voltage",
+HEADER_KEYS: dict[str, str | None] = {"sample_rate": "frequency", "frequency": "frequency", "voltage": "voltage",
                "point": "length", "start_time": "time", "quantity": None, "curve": None,
                "kind": None, "mode": None, "step": None}
 #: Column names -> the kind of their unit (``drive`` and ``voltage`` name the drive channel).
@@ -70,8 +71,10 @@ def column_unit_factor(unit: str, kind: str, where: str, column: str) -> float:
 
 def _value(raw: RawRecord, key: str, *, positive: bool = False) -> float:
     text, place = raw.headers[key]
+    kind = HEADER_KEYS[key]
+    assert kind is not None, f"{key} is a text header"
     try:
-        value = to_si(text, HEADER_KEYS[key])
+        value = to_si(text, kind)
     except ValueError as err:
         raise DataError(f"{raw.at(place)}: {key}: {err}") from None
     if value < 0 or (positive and value == 0):
@@ -135,7 +138,7 @@ def _mode(raw: RawRecord) -> int | None:
 
 def _header_steps(raw: RawRecord, rate: float, start: float) -> list[Step]:
     """Steps of ``# step = START, VOLTAGE, FREQUENCY`` lines (times from the record's start)."""
-    steps = []
+    steps: list[Step] = []
     for text, place in raw.steps:
         parts = [p.strip() for p in text.split(",")]
         if len(parts) != 3:
@@ -163,14 +166,14 @@ def assemble(raw: RawRecord) -> list[Record]:
     if raw.quantity not in QUANTITIES:
         raise DataError(f"{raw.source}: quantity {raw.quantity!r}: expected one of {', '.join(QUANTITIES)}")
     rate, start = _sample_rate(raw)
-    common = dict(quantity=raw.quantity, sample_rate_hz=rate, source=raw.source, label=_text(raw, "curve"),
-                  kind=_text(raw, "kind"), mode=_mode(raw), unit=raw.unit,
-                  point=_optional(raw, "point"))
+    common: dict[str, Any] = dict(quantity=raw.quantity, sample_rate_hz=rate, source=raw.source,
+                                  label=_text(raw, "curve"), kind=_text(raw, "kind"), mode=_mode(raw),
+                                  unit=raw.unit, point=_optional(raw, "point"))
     whole = Record(response=raw.response, start_s=start, frequency_hz=float("nan"), drive=raw.drive,
                    lines=raw.lines, notes=tuple(raw.notes), **common)
     if raw.steps:
         if "frequency" in raw.headers or "voltage" in raw.headers:
-            place = raw.headers.get("frequency", raw.headers.get("voltage"))[1]
+            place = raw.headers["frequency" if "frequency" in raw.headers else "voltage"][1]
             raise DataError(f"{raw.at(place)}: give either step lines or one frequency and voltage, not both")
         steps = _header_steps(raw, rate, start)
     elif "frequency" in raw.headers:

@@ -9,6 +9,7 @@ the line it came from, so that errors name the file and the line (docs/records.m
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import cast
 
 import numpy as np
 
@@ -124,17 +125,18 @@ class Record(StepNames):
 
     def where(self, index: int | None = None) -> str:
         """``source:line`` of sample ``index`` (default: the first), for messages."""
-        line = int(self.lines[0 if index is None else index]) if len(self) else 0
+        lines = cast(np.ndarray, self.lines)  # filled by __post_init__
+        line = int(lines[0 if index is None else index]) if len(self) else 0
         return f"{self.source}:{line}"
 
-    def slice(self, start: int, stop: int, **changes) -> "Record":
+    def slice(self, start: int, stop: int, **changes) -> Record:
         """Samples ``start:stop`` as a record of their own (``changes`` replace fields)."""
         from dataclasses import replace
 
         drive = None if self.drive is None else self.drive[start:stop]
-        return replace(self, response=self.response[start:stop], drive=drive,
-                       lines=self.lines[start:stop], start_s=self.start_s + start / self.sample_rate_hz,
-                       **changes)
+        lines = cast(np.ndarray, self.lines)  # filled by __post_init__
+        return replace(self, response=self.response[start:stop], drive=drive, lines=lines[start:stop],
+                       start_s=self.start_s + start / self.sample_rate_hz, **changes)
 
 
 @dataclass(frozen=True, eq=False)
@@ -160,5 +162,5 @@ class Records:
     def __getitem__(self, index) -> Record:
         return self.records[index]
 
-    def __add__(self, other: "Records") -> "Records":
+    def __add__(self, other: Records) -> Records:
         return Records(self.records + other.records, self.warnings + other.warnings)

@@ -141,7 +141,7 @@ class HarmonicsTable:
     warnings: tuple = ()
 
     @classmethod
-    def build(cls, rows, harmonics: int, reference: str, warnings=()) -> "HarmonicsTable":
+    def build(cls, rows, harmonics: int, reference: str, warnings=()) -> HarmonicsTable:
         col = lambda name, dtype=float: _readonly([getattr(r, name) for r in rows], dtype)  # noqa: E731
         settled = col("settled", bool)
         bad = [r.name for r in rows if not r.settled]

@@ -57,7 +57,7 @@ def simulated_records(model, point: float, frequency_hz, voltage, *, duration_s:
     if not (duration_s > 0 and sample_rate_hz > 0 and noise_m >= 0):
         raise PiezobeamError("duration_s and sample_rate_hz must be positive, noise_m non-negative")
     rng = np.random.default_rng(seed)
-    out = [None] * f.size
+    out: list[Record | None] = [None] * f.size
     for fi in np.unique(f):  # one batch per frequency: the steps per period follow it
         idx = np.flatnonzero(f == fi)
         n_steps = max(int(round(sample_rate_hz / fi)), 16)
@@ -69,7 +69,7 @@ def simulated_records(model, point: float, frequency_hz, voltage, *, duration_s:
                             sample_rate_hz=n_steps * fi, start_s=float(t[0]), frequency_hz=float(fi),
                             voltage=float(u[i]), point=float(point), drive=u[i] * np.cos(2 * np.pi * fi * t),
                             source=source, label=label, step=int(i) + 1, unit="mm")
-    return Records(tuple(out), ())
+    return Records(tuple(r for r in out if r is not None), ())
 
 
 def _chains(simulate, model, point, f, u, n_steps, periods):

@@ -17,9 +17,8 @@ import csv
 import io
 import math
 
-
-from ..errors import DataError
 from .._textfiles import write_text
+from ..errors import DataError
 from ..identify.data import option_unit_factor
 
 __all__ = ["write_table", "table_columns"]

@@ -27,8 +27,8 @@ from piezobeam.geometry.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import numpy as np
 
@@ -60,7 +60,7 @@ class Quadrature:
     segment: np.ndarray
 
     @classmethod
-    def over(cls, segs: Sequence[Segment], wavenumber: float, points_per_cell: int = 8) -> "Quadrature":
+    def over(cls, segs: Sequence[Segment], wavenumber: float, points_per_cell: int = 8) -> Quadrature:
         """Points resolving oscillations of up to ``wavenumber`` (rad/m) in every segment.
 
         Quartic products of shape functions oscillate with four times the shapes'

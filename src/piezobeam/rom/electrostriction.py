@@ -34,7 +34,6 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-
 __all__ = ["Spectrum", "periodic_state", "linear_electrostrictive_response", "RivalCoefficient",
            "rival_coefficient", "with_electrostriction"]
 
@@ -116,7 +115,7 @@ def periodic_state(model, *, frequency_hz: float, voltage: float, harmonics: int
         scale = np.linalg.norm(bal.residual(np.zeros(bal.size), omega, u)) or 1.0
         for _ in range(max_iter):
             r = bal.residual(x, omega, u)
-            res = np.linalg.norm(r) / scale
+            res = float(np.linalg.norm(r) / scale)
             if res <= tol:
                 break
             x = x - np.linalg.solve(bal.jacobian(x, omega, u), r)
@@ -248,7 +247,7 @@ def rival_coefficient(system, *, frequency_hz: float, voltage: float, modes=(0, 
         evaluations += 1
         checks.append(abs(s.harmonics[2] / s.harmonics[3] - 1.0))
     ok = all(s.success for s in (s0, sp, sm)) and bool(checks) and max(checks) < 1e-2
-    msg = ("2 Omega = 3 Omega within {:.1e} at both coefficients".format(max(checks)) if ok
+    msg = (f"2 Omega = 3 Omega within {max(checks):.1e} at both coefficients" if ok
            else "no coefficient found (or a check failed)")
     return RivalCoefficient(roots, float(s0.harmonics[2]), third, float(abs(slope)), float(frequency_hz),
                             float(voltage), ok, msg, evaluations)

@@ -16,8 +16,9 @@ adds C2[p, p, p'] + C3[p', p', p'] to the left (docs/damping.md).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable
+from typing import cast
 
 import numpy as np
 
@@ -100,7 +101,7 @@ class ReducedModel:
         return (np.einsum("kijl,...i,...j,...l->...k", self.damping_displacement, p, p, v)
                 + np.einsum("kijl,...i,...j,...l->...k", self.damping_rate, v, v, v))
 
-    def restrict(self, modes) -> "ReducedModel":
+    def restrict(self, modes) -> ReducedModel:
         """The model on a subset of its shape functions (indices ``modes``)."""
         idx = np.asarray(modes, dtype=int)
         ix2 = np.ix_(idx, idx)
@@ -109,6 +110,10 @@ class ReducedModel:
         def sub_shapes(x, derivative=0):
             return shape_values(x, derivative)[idx]
 
+        # filled by __post_init__: arrays, never None
+        forcing_quadratic = cast(np.ndarray, self.forcing_quadratic)
+        damping_displacement = cast(np.ndarray, self.damping_displacement)
+        damping_rate = cast(np.ndarray, self.damping_rate)
         return ReducedModel(
             mass=self.mass[ix2],
             damping=self.damping[ix2],
@@ -122,9 +127,9 @@ class ReducedModel:
             strain_sampler=None if self.strain_sampler is None else (
                 lambda p, _s=self.strain_sampler: _s(_embed(p, idx, self.n))),
             label=self.label,
-            forcing_quadratic=self.forcing_quadratic[idx],
-            damping_displacement=self.damping_displacement[np.ix_(idx, idx, idx, idx)],
-            damping_rate=self.damping_rate[np.ix_(idx, idx, idx, idx)],
+            forcing_quadratic=forcing_quadratic[idx],
+            damping_displacement=damping_displacement[np.ix_(idx, idx, idx, idx)],
+            damping_rate=damping_rate[np.ix_(idx, idx, idx, idx)],
             inertia=None if self.inertia is None else self.inertia[np.ix_(idx, idx, idx, idx)],
         )
 

@@ -16,12 +16,16 @@ matrices (half-bandwidth 3).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.sparse as sp
 
 from ._arrays import frozen
 from .fem_damping import damped_fem_model
+
+if TYPE_CHECKING:
+    from ...fem.model import FEModel
 
 __all__ = ["FEMSteadyModel", "fem_model"]
 
@@ -79,7 +83,7 @@ class FEMSteadyModel:
     output: np.ndarray
     pattern: tuple
     point: float
-    fe_model: object = field(repr=False)
+    fe_model: FEModel = field(repr=False)
     _entries: np.ndarray = field(repr=False)
     _scatter: sp.csr_matrix = field(repr=False)
     _linear_entries: np.ndarray = field(repr=False)

@@ -112,7 +112,7 @@ def is_reduced_model_file(path) -> bool:
 
 def _monomials(tensor: np.ndarray, n: int):
     """{(row, powers): coefficient} of sum_idx tensor[row, idx] prod q_idx (idx of any order)."""
-    out = defaultdict(float)
+    out: defaultdict[tuple[int, tuple[int, ...]], float] = defaultdict(float)
     degree = tensor.ndim - 1
     for index in itertools.product(range(n), repeat=degree):
         powers = tuple(np.bincount(np.array(index, dtype=int), minlength=n)) if degree else (0,) * n

@@ -23,11 +23,15 @@ and the model declares ``rates = 2`` (the engine's protocol for rate-dependent f
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ...rom.extended import extend_ritz
 from ._arrays import dense_pattern, frozen
+
+if TYPE_CHECKING:
+    from ...rom.model import ReducedModel
 
 __all__ = ["RitzModel", "ritz_model"]
 
@@ -93,7 +97,7 @@ class RitzModel:
     output: np.ndarray
     pattern: tuple
     point: float
-    rom: object = field(repr=False)
+    rom: ReducedModel = field(repr=False)
     _k2: np.ndarray = field(repr=False)
     _k3: np.ndarray = field(repr=False)
     _g2: np.ndarray = field(repr=False)
