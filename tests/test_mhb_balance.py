@@ -102,7 +102,7 @@ def _nearest_root_error(osc, omega, voltage, amplitude):
 def test_single_harmonic_frequency_path_is_the_polynomial_branches(paper_mode):
     osc = paper_mode.oscillator
     path = frequency_response(oscillator_model(osc), voltage=100.0, band_hz=(14.0, 17.0), harmonics=1)
-    assert path.success and path.status.value == "completed"
+    assert path.success and path.ending.value == "completed"
     for f, a, stable in zip(path.frequency_hz, path.amplitude_m, path.stable):
         err, poly_stable = _nearest_root_error(osc, 2 * math.pi * f, 100.0, a)
         assert err < 1e-11

@@ -189,8 +189,8 @@ def test_a_path_that_ends_early_is_a_warning_and_in_the_json(capsys, duffing, mo
     code, out, err = run(capsys, *args)
     assert code == 0 and err.startswith("warning: the path ended early (max_steps)")
     data = run_json(capsys, *args)
-    assert data["success"] is False and data["status"] == "max_steps" and "5 steps" in data["message"]
-    assert len(data["path"]) == 6
+    assert data["success"] is False and data["ending"] == "max_steps" and "5 steps" in data["message"]
+    assert data["status"] == "not_converged" and len(data["path"]) == 6
 
 
 def test_text_output_and_plot(capsys, duffing, tmp_path):

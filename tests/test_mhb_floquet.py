@@ -68,7 +68,7 @@ def nlvib():
 
 
 def test_nlvib_path_is_complete_with_two_folds(nlvib):
-    assert nlvib.success and nlvib.status.value == "completed"
+    assert nlvib.success and nlvib.ending.value == "completed"
     assert [b.kind for b in nlvib.bifurcations] == ["fold", "fold"]
     assert nlvib.frequency_hz[0] == BAND[0] and nlvib.frequency_hz[-1] == BAND[1]
     assert nlvib.harmonics_converged and nlvib.highest_share < 1e-5

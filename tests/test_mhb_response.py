@@ -8,7 +8,7 @@ import pytest
 from matplotlib.figure import Figure
 
 from piezobeam.errors import PiezobeamError
-from piezobeam.mhb import PolynomialModel, Status, backbone, frequency_response, voltage_response
+from piezobeam.mhb import Ending, PolynomialModel, backbone, frequency_response, voltage_response
 from piezobeam.mhb.continuation import Settings
 
 BAND = (0.5 / (2 * math.pi), 1.6 / (2 * math.pi))
@@ -25,13 +25,14 @@ def frf():
 
 def test_json_has_the_documented_keys(frf):
     data = json.loads(json.dumps(frf.to_dict()))
-    assert set(data) >= {"path", "bifurcations", "success", "message", "harmonics", "status"}
+    assert set(data) >= {"path", "bifurcations", "success", "message", "harmonics", "status", "ending"}
     assert len(data["path"]) == frf.size
     point = data["path"][0]
     assert set(point) == {"frequency_hz", "voltage_v", "amplitude_m", "harmonics_m", "peak_m", "stable"}
     assert len(point["harmonics_m"]) == frf.harmonics + 1 and point["amplitude_m"] == point["harmonics_m"][1]
     assert [set(b) for b in data["bifurcations"]] == [{"kind", "frequency_hz", "voltage_v", "amplitude_m"}] * 2
-    assert data["bifurcations"][0]["kind"] == "fold" and data["status"] == "completed"
+    assert data["bifurcations"][0]["kind"] == "fold" and data["ending"] == "completed"
+    assert data["status"] == "success" and all(data[k] == v for k, v in frf.counters.items())
     # the peak of a signal is at least its fundamental and at most the sum of its harmonics
     for p in data["path"]:
         assert p["amplitude_m"] <= p["peak_m"] * (1 + 1e-12) <= sum(p["harmonics_m"]) * (1 + 1e-12)
@@ -42,7 +43,7 @@ def test_arrays_are_read_only_and_counters_are_filled(frf):
         frf.amplitude_m[0] = 1.0
     with pytest.raises(ValueError):
         frf.coefficients[0, 0, 0] = 1.0
-    assert frf.nfev >= frf.steps > 10 and frf.success and frf.status is Status.COMPLETED
+    assert frf.nfev >= frf.steps > 10 and frf.success and frf.ending is Ending.COMPLETED
     assert frf.coefficients.shape == (frf.size, 2 * 5 + 1, 1)
 
 
@@ -68,7 +69,7 @@ def test_auto_harmonics_raises_h_until_the_share_is_small():
 
 def test_a_path_that_runs_out_of_steps_says_where():
     path = frequency_response(duffing(), voltage=1.0, band_hz=BAND, harmonics=3, max_steps=5)
-    assert not path.success and path.status is Status.MAX_STEPS
+    assert not path.success and path.ending is Ending.MAX_STEPS
     assert path.size == 6 and "frequency" in path.message and "5 steps" in path.message
 
 
@@ -90,7 +91,7 @@ class Blowup:
 def test_failed_steps_are_retried_smaller_and_the_end_is_reported():
     path = frequency_response(Blowup(), voltage=1.0, band_hz=BAND, harmonics=3,
                               settings=Settings(step_min=1e-4))
-    assert not path.success and path.status is Status.STEP_TOO_SMALL
+    assert not path.success and path.ending is Ending.STEP_TOO_SMALL
     assert path.rejected > 5 and 0.95 < path.peak_m.max() < 1.05   # ends at the edge |q| = 1
     assert "smallest step" in path.message and "frequency" in path.message
 
@@ -104,7 +105,7 @@ def test_voltage_path_runs_from_rest_to_the_maximum():
 
 def test_amplitude_limit_stops_the_path():
     path = frequency_response(duffing(), voltage=1.0, band_hz=BAND, harmonics=3, amplitude_max_m=1.0)
-    assert path.success and path.status is Status.STOPPED and "amplitude limit" in path.message
+    assert path.success and path.ending is Ending.STOPPED and "amplitude limit" in path.message
     assert path.amplitude_m[-1] > 1.0 >= path.amplitude_m[-2]
 
 

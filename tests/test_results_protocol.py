@@ -96,3 +96,63 @@ def test_a_jump_is_one_type_in_the_balance_and_the_time_integration():
     shaped = hb.frequency_response(DUFFING, omega_band=(0.8, 1.5), voltage=0.05, points=50, shape_at_point=-3.0)
     for a, b in zip(frf.jumps, shaped.jumps):
         assert b.from_m == pytest.approx(3.0 * a.from_modal_amplitude) and b.omega == pytest.approx(a.omega)
+
+
+def _mhb_results():
+    from piezobeam import mhb
+
+    duffing = mhb.PolynomialModel([[1.0]], [[0.05]], [[1.0]], [(0, 0.1, [3])], [(0, 0.18, [0])])
+    band = (0.5 / (2 * np.pi), 1.6 / (2 * np.pi))
+    frf = mhb.frequency_response(duffing, voltage=1.0, band_hz=band, harmonics=3)
+    cut = mhb.frequency_response(duffing, voltage=1.0, band_hz=band, harmonics=3, max_steps=5)
+    run = mhb.simulate(duffing, frequency_hz=0.15, voltage=1.0, periods=20)
+    return [frf, cut, run]
+
+
+def _records_results():
+    from piezobeam.records import Record, extract_harmonics
+
+    rate, f = 2000.0, 10.0
+    t = np.arange(int(2.0 * rate)) / rate
+    w = 1e-3 * np.cos(2 * np.pi * f * t - 0.4) + 1e-4 * np.cos(6 * np.pi * f * t)
+    record = Record(response=w, quantity="displacement", sample_rate_hz=rate, start_s=0.0, frequency_hz=f, voltage=5.0,
+                    drive=5.0 * np.cos(2 * np.pi * f * t), source="protocol.csv", unit="m")
+    table = extract_harmonics([record], harmonics=3)
+    return [table, table.rows[0]]
+
+
+@pytest.mark.parametrize("index", range(3))
+def test_mhb_results_follow_the_protocol(index):
+    _check(_mhb_results()[index])
+
+
+def test_a_path_cut_short_is_not_converged_and_says_how_it_ended():
+    frf, cut, _ = _mhb_results()
+    from piezobeam.mhb import Ending
+
+    assert frf.status is Status.SUCCESS and frf.ending in (Ending.COMPLETED, Ending.LEFT_RANGE)
+    assert cut.status is Status.NOT_CONVERGED and cut.ending is Ending.MAX_STEPS and not cut.success
+    assert cut.to_dict()["ending"] == "max_steps" and cut.to_dict()["steps"] == cut.steps == 5
+
+
+@pytest.mark.parametrize("index", range(2))
+def test_records_results_follow_the_protocol(index):
+    result = _records_results()[index]
+    _check(result)
+    # the extraction recovers the harmonics it was given (closed form: a sum of two cosines)
+    amplitude = result.amplitude if result.amplitude.ndim == 1 else result.amplitude[0]
+    assert amplitude[1] == pytest.approx(1e-3, rel=1e-9) and amplitude[3] == pytest.approx(1e-4, rel=1e-8)
+
+
+def test_the_jumps_of_the_multi_harmonic_engine_are_the_one_jump_type():
+    from piezobeam import mhb
+
+    duffing = mhb.PolynomialModel([[1.0]], [[0.05]], [[1.0]], [(0, 0.1, [3])], [(0, 0.18, [0])])
+    frf = mhb.frequency_response(duffing, voltage=1.0, band_hz=(0.5 / (2 * np.pi), 1.6 / (2 * np.pi)),
+                                 harmonics=3)
+    jumps = mhb.jump_destinations(frf, duffing)
+    assert len(jumps) == 2 and all(isinstance(j, Jump) for j in jumps)
+    for j in jumps:
+        assert set(j.to_dict()) >= {"frequency_hz", "from_m", "to_m", "direction", "sweep"}
+        assert j.direction == ("up" if j.to_m > j.from_m else "down") and j.omega == pytest.approx(
+            2 * np.pi * j.frequency_hz)

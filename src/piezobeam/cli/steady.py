@@ -186,7 +186,7 @@ def require_points(path) -> None:
 def warn_if_ended_early(path) -> None:
     """A path that did not reach its end: its status and message, on standard error."""
     if not path.success:
-        click.echo(f"warning: the path ended early ({path.status.value}): {path.message}", err=True)
+        click.echo(f"warning: the path ended early ({path.ending.value}): {path.message}", err=True)
 
 
 def print_path(path, setup: SteadySetup, strain_limit: float | None = None) -> None:

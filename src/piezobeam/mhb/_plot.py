@@ -4,14 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..results import new_axes
+
 _MARKERS = {"fold": "o", "branch_point": "s", "period_doubling": "D", "neimark_sacker": "^"}
-
-
-def _axes(ax):
-    if ax is not None:
-        return ax
-    from matplotlib.figure import Figure
-    return Figure().add_subplot()
 
 
 def _runs(flags):
@@ -22,7 +17,7 @@ def _runs(flags):
 
 
 def plot_path(path, ax=None, label=None):
-    ax = _axes(ax)
+    ax = new_axes(ax)
     x = path.voltage_v if path.parameter == "voltage" else path.frequency_hz
     y = path.amplitude_m
     stable = path.stable if path.stability_computed else np.ones(path.size, bool)

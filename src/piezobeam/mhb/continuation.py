@@ -23,13 +23,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..results import Status
 from .linalg import factor, scaled_bordered
 
-__all__ = ["Status", "Settings", "Trace", "trace", "correct", "tangent"]
+__all__ = ["Ending", "Settings", "Trace", "trace", "correct", "tangent"]
 
 
-class Status(enum.Enum):
-    """How a continuation ended."""
+class Ending(enum.Enum):
+    """How a continuation ended (:attr:`~piezobeam.mhb.SteadyPath.ending`); :attr:`status` maps it
+    onto the project's :class:`piezobeam.results.Status`."""
 
     COMPLETED = "completed"          # reached the far end of the range
     LEFT_RANGE = "left_range"        # turned back and left the range at its start
@@ -40,7 +42,13 @@ class Status(enum.Enum):
 
     @property
     def success(self) -> bool:
-        return self in (Status.COMPLETED, Status.LEFT_RANGE, Status.STOPPED)
+        return self in (Ending.COMPLETED, Ending.LEFT_RANGE, Ending.STOPPED)
+
+    @property
+    def status(self) -> Status:
+        """SUCCESS for a path that ended where it should; NOT_CONVERGED when a budget ran out or
+        the corrector failed (at the start, or at the smallest step)."""
+        return Status.of(self.success, Status.NOT_CONVERGED)
 
 
 @dataclass(frozen=True)
@@ -85,7 +93,7 @@ class Trace:
     tangents: list = field(default_factory=list)
     observations: list = field(default_factory=list)
     iterations: list = field(default_factory=list)
-    status: Status = Status.START_FAILED
+    ending: Ending = Ending.START_FAILED
     message: str = ""
     counters: Counters = field(default_factory=Counters)
 
@@ -203,21 +211,21 @@ class _Tracer:
                     self._advance(y_new, Gy, t_new, it)
                     if landing:
                         if target == self._far():
-                            return self._finish(Status.COMPLETED, f"reached {self.problem.describe(y_new)}")
-                        return self._finish(Status.LEFT_RANGE, "the path turned back and left the range at "
+                            return self._finish(Ending.COMPLETED, f"reached {self.problem.describe(y_new)}")
+                        return self._finish(Ending.LEFT_RANGE, "the path turned back and left the range at "
                                                                f"{self.problem.describe(y_new)}")
                     stop = self.problem.guard(y_new)
                     if stop:
-                        return self._finish(Status.STOPPED, stop)
+                        return self._finish(Ending.STOPPED, stop)
                     h = min(st.step_max, h * _growth(it))
                     continue
             out.counters.rejected += 1
             if h <= st.step_min:
-                return self._finish(Status.STEP_TOO_SMALL,
+                return self._finish(Ending.STEP_TOO_SMALL,
                                     f"no convergence at the smallest step {st.step_min:g} after "
                                     f"{self.problem.describe(y)}")
             h = max(st.step_min, 0.5 * h)
-        return self._finish(Status.MAX_STEPS, f"{st.max_steps} steps used; last point at "
+        return self._finish(Ending.MAX_STEPS, f"{st.max_steps} steps used; last point at "
                                               f"{self.problem.describe(out.points[-1])}")
 
     def _far(self):
@@ -233,8 +241,8 @@ class _Tracer:
         self.t = t / np.linalg.norm(t)
         self.curvature = _curvature(previous / self.s, y / self.s, self.t)
 
-    def _finish(self, status, message):
-        self.out.status, self.out.message = status, message
+    def _finish(self, ending, message):
+        self.out.ending, self.out.message = ending, message
         return self.out
 
 

@@ -12,11 +12,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..errors import PiezobeamError
+from ..results import Jump as _Jump
 from .balance import Balance
 from .hill import GROWTH_TOLERANCE
 from .response import refine_state
@@ -29,9 +30,12 @@ if TYPE_CHECKING:
 __all__ = ["Jump", "jump_destinations"]
 
 
-@dataclass(frozen=True, eq=False)
-class Jump:
+@dataclass(frozen=True, eq=False, kw_only=True)
+class Jump(_Jump):
     """The jump of a slow sweep at one fold of a frequency path.
+
+    A :class:`piezobeam.results.Jump` (the one type of a jump: ``frequency_hz``, ``from_m``,
+    ``to_m``, ``direction``, ``sweep``) with what the time integration found besides.
 
     Attributes
     ----------
@@ -55,26 +59,22 @@ class Jump:
         False when ``max_periods`` ran out first (the destination is then the refined last period).
     """
 
-    sweep: str
-    frequency_hz: float
     voltage_v: float
-    from_m: float
-    to_m: float
-    direction: str
     destination_hz: float
     coefficients: np.ndarray = field(repr=False)
     stable: bool | None
     periods: int
     settled: bool
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         object.__setattr__(self, "coefficients", _frozen(self.coefficients))
 
-    def to_dict(self) -> dict:
-        return {"frequency_hz": _json(self.frequency_hz), "from_m": _json(self.from_m), "to_m": _json(self.to_m),
-                "direction": self.direction, "sweep": self.sweep, "voltage_v": _json(self.voltage_v),
-                "destination_hz": _json(self.destination_hz), "stable": self.stable, "settled": self.settled,
-                "periods": self.periods}
+    def to_dict(self) -> dict[str, Any]:
+        """The keys of :meth:`piezobeam.results.Jump.to_dict` and ``voltage_v``, ``destination_hz``,
+        ``stable``, ``settled``, ``periods`` (docs/json.md)."""
+        return super().to_dict() | {"voltage_v": _json(self.voltage_v),
+                                    "destination_hz": _json(self.destination_hz), "stable": self.stable,
+                                    "settled": self.settled, "periods": self.periods}
 
 
 def _settle(model, frequency_hz, voltage, state, harmonics, chunk, max_periods, tolerance):
@@ -123,7 +123,7 @@ def jump_destinations(path: SteadyPath, model: SteadyModel, *, offset: float = 1
     balance = Balance(model, path.harmonics)
     jumps = []
     for b in path.bifurcations:
-        if b.kind != "fold" or not b.located:
+        if b.kind != "fold" or not b.located or b.coefficients is None:
             continue
         i = b.index
         side = np.sign(0.5 * (path.frequency_hz[i] + path.frequency_hz[i + 1]) - b.frequency_hz)

@@ -11,7 +11,7 @@ from numpy.typing import ArrayLike
 from ..errors import PiezobeamError
 from ._assemble import Observer, assemble
 from .balance import Balance
-from .continuation import Settings, Status, trace
+from .continuation import Ending, Settings, trace
 from .harmonics import with_harmonics
 from .problems import FrequencyProblem, VoltageProblem
 
@@ -60,7 +60,7 @@ def _homotopy_start(balance, omega, voltage, settings):
     problem = VoltageProblem(balance, omega=omega, bounds=(0.0, voltage), x_scale=float(np.linalg.norm(x_end)),
                              parameter_scale=voltage)
     tr = trace(problem, np.append(balance.linear_solution(omega, 0.0), 0.0), start_value=0.0, settings=settings)
-    return tr.points[-1][:-1] if tr.status is Status.COMPLETED else None
+    return tr.points[-1][:-1] if tr.ending is Ending.COMPLETED else None
 
 
 def _forced(problem, start, direction, guess, *, parameter, stability, settings, share_tolerance,
@@ -68,7 +68,7 @@ def _forced(problem, start, direction, guess, *, parameter, stability, settings,
     observer = Observer(problem, stability)
     observe = observer if stability or bifurcations else None   # nothing to observe otherwise
     tr = trace(problem, guess, start_value=start, direction=direction, settings=settings, observe=observe)
-    if tr.status is Status.START_FAILED and fallback is not None:
+    if tr.ending is Ending.START_FAILED and fallback is not None:
         x = fallback()
         if x is not None:
             tr = trace(problem, np.append(x, start), start_value=start, direction=direction, settings=settings,

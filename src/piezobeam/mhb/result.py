@@ -1,24 +1,32 @@
-"""Results of the steady-state engine: a path of periodic states and its bifurcations."""
+"""Results of the steady-state engine: a path of periodic states and its bifurcations.
+
+:class:`SteadyPath` follows the result protocol of :mod:`piezobeam.results`: ``success``,
+``status`` (:class:`piezobeam.results.Status`), ``message``, ``counters``, ``to_dict()``,
+read-only arrays and ``plot(ax=None)``; how the continuation ended in detail is ``ending``
+(:class:`~piezobeam.mhb.continuation.Ending`).
+"""
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
+from typing import Any, ClassVar
 
 import numpy as np
 
-from .continuation import Status
+from ..results import ResultMixin, Status
+from .continuation import Ending
 
-__all__ = ["Bifurcation", "SteadyPath", "Status"]
+__all__ = ["Bifurcation", "SteadyPath", "Ending"]
 
 
-def _frozen(arr):
+def _frozen(arr) -> np.ndarray:
     arr = np.array(arr)
     arr.setflags(write=False)
     return arr
 
 
-def _json(x):
+def _json(x) -> float | None:
     x = float(x)
     return x if math.isfinite(x) else None
 
@@ -55,13 +63,14 @@ class Bifurcation:
         if self.coefficients is not None:
             object.__setattr__(self, "coefficients", _frozen(self.coefficients))
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
+        """``{"kind", "frequency_hz", "voltage_v", "amplitude_m"}`` (docs/json.md)."""
         return {"kind": self.kind, "frequency_hz": _json(self.frequency_hz), "voltage_v": _json(self.voltage_v),
                 "amplitude_m": _json(self.amplitude_m)}
 
 
 @dataclass(frozen=True, eq=False)
-class SteadyPath:
+class SteadyPath(ResultMixin):
     """A continued path of periodic steady states, in continuation order.
 
     Attributes
@@ -93,10 +102,16 @@ class SteadyPath:
     share_tolerance : float
     bifurcations : tuple of Bifurcation
     success : bool
-    status : Status
+        The path ended where it should (``ending`` is ``completed``, ``left_range`` or ``stopped``).
+    ending : Ending
+        How the continuation ended: ``completed``, ``left_range``, ``stopped``, ``max_steps``,
+        ``step_too_small`` or ``start_failed``.
     message : str
     nfev, njev, steps, rejected : int
-        Residual and Jacobian evaluations, accepted and rejected steps.
+        Residual and Jacobian evaluations, accepted and rejected steps (also as ``counters``).
+    status : piezobeam.results.Status
+        ``ending`` in the project's terms (property): SUCCESS, or NOT_CONVERGED when a budget
+        ran out or the corrector failed.
     """
 
     parameter: str
@@ -114,20 +129,21 @@ class SteadyPath:
     harmonic_share: np.ndarray
     share_tolerance: float
     stability_computed: bool
-    bifurcations: tuple
+    bifurcations: tuple[Bifurcation, ...]
     success: bool
-    status: Status
+    ending: Ending
     message: str
     nfev: int
     njev: int
     steps: int
     rejected: int
 
-    def __post_init__(self):
-        for f in fields(self):
-            value = getattr(self, f.name)
-            if isinstance(value, np.ndarray):
-                object.__setattr__(self, f.name, _frozen(value))
+    _counters: ClassVar[tuple[str, ...]] = ("nfev", "njev", "steps", "rejected")
+
+    @property
+    def status(self) -> Status:
+        """How the path ended, in the terms of :class:`piezobeam.results.Status`."""
+        return self.ending.status
 
     @property
     def size(self) -> int:
@@ -152,8 +168,9 @@ class SteadyPath:
             return None
         return bool(self.highest_share <= self.share_tolerance)
 
-    def to_dict(self) -> dict:
-        """JSON-ready: ``path`` (continuation order) and ``bifurcations``, plus how the path ended."""
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready: ``path`` (continuation order) and ``bifurcations``, plus how the path ended
+        (``status`` of the protocol and the continuation's ``ending``; docs/json.md)."""
         path = [{"frequency_hz": _json(f), "voltage_v": _json(u), "amplitude_m": _json(a),
                  "harmonics_m": [_json(h) for h in hm], "peak_m": _json(p),
                  "stable": bool(s) if self.stability_computed else None}
@@ -161,11 +178,11 @@ class SteadyPath:
                                              self.harmonics_m, self.peak_m, self.stable)]
         return {"path": path, "bifurcations": [b.to_dict() for b in self.bifurcations],
                 "parameter": self.parameter, "harmonics": self.harmonics, "success": self.success,
-                "status": self.status.value, "message": self.message,
+                "status": self.status.value, "ending": self.ending.value, "message": self.message,
                 "highest_harmonic_share": _json(self.highest_share), "harmonics_converged": self.harmonics_converged,
                 "nfev": self.nfev, "njev": self.njev, "steps": self.steps, "rejected": self.rejected}
 
-    def plot(self, ax=None, *, label=None):
+    def plot(self, ax: Any = None, *, label: str | None = None) -> Any:
         """Amplitude of harmonic 1 against frequency (or voltage): stable solid, unstable dashed.
 
         Returns

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 import scipy.sparse as sp
@@ -29,9 +29,9 @@ from scipy.integrate import solve_ivp
 from scipy.sparse.linalg import splu
 
 from ..errors import PiezobeamError
+from ..results import ResultMixin, Status, json_value, new_axes
 from .model import is_sparse_model, linear_part, model_rates
 from .output import harmonic_magnitudes
-from .result import _frozen
 
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
@@ -172,7 +172,7 @@ def orbit_start(coefficients: ArrayLike, *, omega: float) -> np.ndarray:
 
 
 @dataclass(frozen=True, eq=False)
-class Simulation:
+class Simulation(ResultMixin):
     """A time history of a model under u = U cos(Omega t), and its last period.
 
     Attributes
@@ -199,7 +199,9 @@ class Simulation:
     success : bool
     message : str
     nfev : int
-        Force evaluations.
+        Force evaluations (also as ``counters``).
+    status : piezobeam.results.Status
+        SUCCESS, or DIVERGED when the integration failed (property).
     """
 
     frequency_hz: float
@@ -217,28 +219,30 @@ class Simulation:
     message: str
     nfev: int
 
-    def __post_init__(self):
-        for name in ("time_s", "q", "v", "output_m", "coefficients", "harmonics_m", "monodromy", "multipliers"):
-            value = getattr(self, name)
-            if value is not None:
-                object.__setattr__(self, name, _frozen(value))
+    _counters: ClassVar[tuple[str, ...]] = ("nfev",)
 
     @property
-    def final_state(self):
+    def status(self) -> Status:
+        """SUCCESS, or DIVERGED when the integration failed (``message`` says how)."""
+        return Status.of(self.success, Status.DIVERGED)
+
+    @property
+    def final_state(self) -> np.ndarray:
         """(q, q') at the last sample, shape (2n,)."""
         return np.concatenate([self.q[-1], self.v[-1]])
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready: excitation, harmonics of the last period, multipliers as [re, im] pairs,
+        and the protocol's ``success``, ``status``, ``message`` and counters."""
         mult = None if self.multipliers is None else [[float(m.real), float(m.imag)] for m in self.multipliers]
-        return {"frequency_hz": self.frequency_hz, "voltage_v": self.voltage_v, "periods": self.periods,
-                "harmonics_m": [float(h) for h in self.harmonics_m], "multipliers": mult,
-                "success": self.success, "message": self.message, "nfev": self.nfev}
+        return json_value({"frequency_hz": self.frequency_hz, "voltage_v": self.voltage_v, "periods": self.periods,
+                           "harmonics_m": [float(h) for h in self.harmonics_m], "multipliers": mult,
+                           "success": self.success, "status": self.status.value, "message": self.message,
+                           "nfev": self.nfev})
 
-    def plot(self, ax=None):
+    def plot(self, ax: Any = None) -> Any:
         """The output against time; returns the Axes."""
-        if ax is None:
-            from matplotlib.figure import Figure
-            ax = Figure().subplots()
+        ax = new_axes(ax)
         ax.plot(self.time_s, self.output_m)
         ax.set_xlabel("time (s)")
         ax.set_ylabel("output (m)")

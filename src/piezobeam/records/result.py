@@ -1,11 +1,18 @@
-"""Results of the harmonic extraction: one row per record, and the table of all rows."""
+"""Results of the harmonic extraction: one row per record, and the table of all rows.
+
+Both follow the result protocol of :mod:`piezobeam.results`: ``success``, ``status``,
+``message``, ``counters``, ``to_dict()``, read-only arrays and ``plot(ax=None)``.  A record
+that did not settle is NOT_CONVERGED: its last periods were fitted, a longer record is needed.
+"""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
+from ..results import Status, json_value, new_axes
 from .record import StepNames
 
 __all__ = ["RecordHarmonics", "HarmonicsTable"]
@@ -42,6 +49,9 @@ class RecordHarmonics(StepNames):
         Whole periods fitted, and periods discarded as transient before them.
     transient_s : float
         Time discarded, s.
+    success, status, message, counters
+        The result protocol (properties): ``success`` is ``settled``; the counters are
+        ``periods_used``, ``periods_discarded`` and ``samples_used``.
     frequency_hz, stated_frequency_hz : float
         Omega / 2 pi used (refined from the drive where there is one) and as stated.
     voltage, drive_amplitude : float
@@ -77,16 +87,37 @@ class RecordHarmonics(StepNames):
     samples_used: int
     transient_s: float
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         for name in ("amplitude", "phase", "amplitude_se", "phase_se"):
             object.__setattr__(self, name, _readonly(getattr(self, name)))
 
+    @property
+    def success(self) -> bool:
+        """The record settled (``settled``)."""
+        return bool(self.settled)
 
-    def to_dict(self) -> dict:
+    @property
+    def status(self) -> Status:
+        return Status.of(self.success, Status.NOT_CONVERGED)
+
+    @property
+    def message(self) -> str:
+        if self.settled:
+            return f"{self.name}: settled; {self.periods_used} period(s) fitted"
+        return (f"{self.name}: did not settle; its last {self.periods_used} period(s) were fitted "
+                "(a longer record is needed)")
+
+    @property
+    def counters(self) -> dict[str, int]:
+        return {"periods_used": int(self.periods_used), "periods_discarded": int(self.periods_discarded),
+                "samples_used": int(self.samples_used)}
+
+    def to_dict(self) -> dict[str, Any]:
         """JSON-ready, SI (docs/records.md): lists over k = 0..H, index 0 the mean."""
         from .record import QUANTITIES
 
-        return {"source": self.source, "line": self.line, "step": self.step, "label": self.label,
+        return json_value({"success": self.success, "status": self.status.value, "message": self.message,
+                "source": self.source, "line": self.line, "step": self.step, "label": self.label,
                 "kind": self.kind, "mode": self.mode, "quantity": self.quantity,
                 "frequency_hz": self.frequency_hz, "stated_frequency_hz": self.stated_frequency_hz,
                 "voltage_v": self.voltage, "drive_amplitude_v": self.drive_amplitude, "point_m": self.point,
@@ -95,7 +126,21 @@ class RecordHarmonics(StepNames):
                 "noise": self.noise, "noise_unit": QUANTITIES[self.quantity][1], "drift": self.drift,
                 "settled": self.settled, "periods_used": self.periods_used,
                 "periods_discarded": self.periods_discarded, "samples_used": self.samples_used,
-                "transient_s": self.transient_s}
+                "transient_s": self.transient_s})
+
+    def plot(self, ax: Any = None) -> Any:
+        """Harmonic amplitudes |w_k| (k = 0..H) with 2-sigma bars on a log scale; returns the Axes."""
+        ax = new_axes(ax)
+        k = np.arange(self.amplitude.size)
+        a = np.abs(self.amplitude)
+        bar = 2e3 * self.amplitude_se
+        ax.errorbar(k, a * 1e3, yerr=[np.minimum(bar, 0.9e3 * a), bar], marker="o", ls="none", capsize=2)
+        ax.set_yscale("log")
+        ax.set_xticks(k)
+        ax.set_xlabel("harmonic k (0: |mean|)")
+        ax.set_ylabel("harmonic amplitude of w (mm)")
+        ax.set_title(f"{self.name}, {self.frequency_hz:.6g} Hz" + ("" if self.settled else " (not settled)"))
+        return ax
 
 
 @dataclass(frozen=True, eq=False)
@@ -119,6 +164,11 @@ class HarmonicsTable:
     message : str
     warnings : tuple of str
         What was discarded or noticed while reading and extracting.
+    status : piezobeam.results.Status
+        SUCCESS, or NOT_CONVERGED when a record did not settle (property).
+    counters : dict
+        ``periods_fitted`` and ``samples_fitted``: the periods and samples fitted in all the
+        records (property).
     """
 
     rows: tuple
@@ -158,11 +208,20 @@ class HarmonicsTable:
     def __len__(self) -> int:
         return len(self.rows)
 
-    def to_dict(self) -> dict:
-        """JSON-ready: options, success, message, warnings and one entry per record."""
+    @property
+    def status(self) -> Status:
+        return Status.of(self.success, Status.NOT_CONVERGED)
+
+    @property
+    def counters(self) -> dict[str, int]:
+        return {"periods_fitted": int(np.sum(self.periods_used)),
+                "samples_fitted": int(sum(r.samples_used for r in self.rows))}
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready: options, success, status, message, counters, warnings and one entry per record."""
         return {"harmonics": self.harmonics, "reference": self.reference, "success": self.success,
-                "message": self.message, "warnings": list(self.warnings),
-                "records": [r.to_dict() for r in self.rows]}
+                "status": self.status.value, **self.counters, "message": self.message,
+                "warnings": list(self.warnings), "records": [r.to_dict() for r in self.rows]}
 
     def curves(self, point: float | None = None):
         """The fundamental amplitudes as :class:`piezobeam.identify.data.Curve` objects, grouped
@@ -178,14 +237,11 @@ class HarmonicsTable:
 
         return write_table(self, path, unit=unit, point_unit=point_unit)
 
-    def plot(self, ax=None):
+    def plot(self, ax: Any = None) -> Any:
         """Harmonic amplitudes (with 2-sigma bars, the lower cut at a tenth of the value on the
         log scale) against voltage, or against frequency when
         the voltage is constant.  Returns the matplotlib Axes."""
-        if ax is None:
-            from matplotlib.figure import Figure
-
-            ax = Figure(figsize=(6.4, 4.2)).add_subplot()
+        ax = new_axes(ax, size=(6.4, 4.2))
         by_frequency = np.ptp(self.voltage) <= 1e-9 * max(np.nanmax(np.abs(self.voltage)), 1e-300) \
             and len(self) > 1
         x = self.frequency_hz if by_frequency else self.voltage

@@ -26,10 +26,12 @@ import tomllib
 from collections import defaultdict
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from ...errors import ConfigError, PiezobeamError
+from ...results import Status
 
 __all__ = ["read_reduced_model", "loads_reduced_model", "is_reduced_model_file", "ritz_terms",
            "export_reduced_model", "ExportResult", "SECTION"]
@@ -191,6 +193,10 @@ class ExportResult:
         Reporting point, m.
     success : bool
     message : str
+    status : piezobeam.results.Status
+        SUCCESS (property; a file that cannot be written raises instead).
+    counters : dict
+        ``{"terms", "excitation"}``: the monomials written (property).
     """
 
     path: str
@@ -201,9 +207,19 @@ class ExportResult:
     success: bool = True
     message: str = ""
 
-    def to_dict(self) -> dict:
+    @property
+    def status(self) -> Status:
+        return Status.of(self.success, Status.NO_SOLUTION)
+
+    @property
+    def counters(self) -> dict[str, int]:
+        return {"terms": self.terms, "excitation": self.excitation}
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready (docs/json.md)."""
         return {"path": self.path, "n": self.n, "terms": self.terms, "excitation": self.excitation,
-                "point_m": self.point, "success": self.success, "message": self.message}
+                "point_m": self.point, "success": self.success, "status": self.status.value,
+                "message": self.message}
 
 
 def export_reduced_model(rom, point: float, path, *, overwrite: bool = False, title: str = "") -> ExportResult:

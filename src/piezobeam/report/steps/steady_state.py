@@ -36,7 +36,7 @@ def _folds(path):
 def _summary(path) -> dict:
     i = int(np.argmax(path.amplitude_m))
     folds = _folds(path)
-    return {"harmonics": path.harmonics, "points": path.size, "status": path.status.value,
+    return {"harmonics": path.harmonics, "points": path.size, "status": path.ending.value,
             "message": path.message, "unstable_points": int(np.count_nonzero(~path.stable)),
             "peak_hz": float(path.frequency_hz[i]), "peak_mm": float(path.amplitude_m[i] * 1e3),
             "peak_h3_mm": float(path.harmonics_m[i, 3] * 1e3) if path.harmonics >= 3 else math.nan,
@@ -85,7 +85,7 @@ def _asymmetric(ctx):
         ti = np.abs(np.asarray(sims.harmonics)[j, :4]) if np.ndim(sims.harmonics) > 1 \
             else np.abs(np.asarray(sims.harmonics)[:4])
         rows.append({"frequency_hz": float(f), "hb_m": hb[:4].tolist(), "ti_m": ti.tolist(),
-                     "hb_folds": len(_folds(path)), "hb_status": path.status.value,
+                     "hb_folds": len(_folds(path)), "hb_status": path.ending.value,
                      "settled": bool(np.all(sims.settled)),
                      "difference": [abs(a / b - 1) if b > 0 else math.nan for a, b in zip(hb[:4], ti)]})
     return {"shift_m": s.patch_shift, "f1_hz": f1, "modes": s.spectrum_modes, "rows": rows}
