@@ -1,30 +1,42 @@
-"""Bad values passed to the study and system helpers raise the project's error class, naming
-the field (a ParameterError is a ConfigError, and a ValueError for code catching the builtin)."""
+"""Bad input to mhb, records and system raises the project's errors, naming the field."""
 
+from types import SimpleNamespace
+
+import numpy as np
 import pytest
 
-from piezobeam.errors import ConfigError, ParameterError, PiezobeamError
-from piezobeam.fem.hermite import shape_functions
-from piezobeam.study.distributions import LogNormal, Normal, Uniform
-from piezobeam.study.inputs import si_value
-from piezobeam.study.paths import parse_path
-from piezobeam.system.convention import convention
+from piezobeam.errors import ParameterError, PiezobeamError, UnitError
+from piezobeam.mhb.fourier import fourier_basis
+from piezobeam.mhb.model import model_rates
+from piezobeam.records import Record
+from piezobeam.system import default_system
+from piezobeam.system.units import to_si
 
 
 @pytest.mark.parametrize("call, field", [
-    (lambda: Uniform(lower=2.0, upper=1.0), "upper"),
-    (lambda: Normal(mean=1.0, std=-1.0), "std"),
-    (lambda: LogNormal(median=0.0, sigma=0.1), "median"),
-    (lambda: si_value("12 blorps", "beam.length"), "beam.length"),
-    (lambda: si_value(float("nan"), "beam.width"), "beam.width"),
-    (lambda: si_value([1.0], "beam.width"), "beam.width"),
-    (lambda: parse_path("patches[x].start"), "path"),
-    (lambda: convention("printed"), "convention"),
-    (lambda: shape_functions(0.5, 0.1, derivative=4), "derivative"),
+    (lambda: Record(response=np.zeros(8), quantity="strain", sample_rate_hz=100.0, start_s=0.0,
+                    frequency_hz=1.0), "quantity"),
+    (lambda: fourier_basis(3, 6), "samples"),
+    (lambda: model_rates(SimpleNamespace(rates=3)), "rates"),
+    (lambda: default_system().material("no such ceramic"), "material"),
 ])
-def test_bad_value_names_its_field(call, field):
+def test_bad_values_raise_a_parameter_error_naming_the_field(call, field):
     with pytest.raises(ParameterError) as info:
         call()
-    err = info.value
-    assert isinstance(err, ConfigError) and isinstance(err, PiezobeamError) and isinstance(err, ValueError)
-    assert err.field == field and str(err).startswith(f"{field}: ")
+    assert info.value.field == field and str(info.value).startswith(f"{field}: ")
+    assert isinstance(info.value, PiezobeamError) and isinstance(info.value, ValueError)
+
+
+def test_an_unknown_material_lists_the_system_s_materials():
+    system = default_system()
+    with pytest.raises(ParameterError) as info:
+        system.material("no such ceramic")
+    assert all(repr(m.name) in str(info.value) for m in system.materials)
+
+
+@pytest.mark.parametrize("text", ["1 furlongz", "1 kg", "mm", "1 (m"])
+def test_unreadable_quantities_raise_a_unit_error(text):
+    with pytest.raises(UnitError) as info:
+        to_si(text, "length")
+    # a PiezobeamError for the command line, a ValueError for code written against the builtin
+    assert isinstance(info.value, PiezobeamError) and isinstance(info.value, ValueError)

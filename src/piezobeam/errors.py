@@ -32,6 +32,14 @@ class ParameterError(ConfigError, ValueError):
     """
 
 
+class UnitError(PiezobeamError, ValueError):
+    """A quantity or unit text cannot be read (``'400 mm'``, ``'mm/s'``).
+
+    The caller that knows the field or file adds it (``DataError``, ``ConfigError``); a
+    :class:`ValueError` too, so that code written against the builtin still catches it.
+    """
+
+
 class DataError(PiezobeamError):
     """A measurement file is invalid; the message names the file and line."""
 

@@ -18,6 +18,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
+from ..errors import ParameterError
 from .fourier import fourier_basis, sample_count
 from .model import is_sparse_model, linear_part, model_rates
 
@@ -200,7 +201,7 @@ class Balance:
         rate_args = self.rate_samples(x, omega) if self.rates else ()
         if hasattr(self.model, "force_voltage"):
             if voltage is None:
-                raise ValueError("d_voltage: this model's force is not affine in u; pass voltage=")
+                raise ParameterError("voltage", "d_voltage: this model's force is not affine in u; pass voltage=")
             dfu = self.model.force_voltage(q, voltage * cos, *rate_args)
             return (self.basis.analysis @ (dfu * cos[:, None])).ravel()
         df = self.model.force(q, cos, *rate_args) - self.model.force(q, np.zeros(q.shape[0]), *rate_args)

@@ -17,6 +17,8 @@ from functools import lru_cache
 import numpy as np
 from scipy.fft import next_fast_len
 
+from ..errors import ParameterError
+
 __all__ = ["FourierBasis", "fourier_basis", "sample_count"]
 
 
@@ -83,7 +85,7 @@ def fourier_basis(harmonics: int, samples: int) -> FourierBasis:
     """The cached :class:`FourierBasis` of H harmonics sampled at N points (N >= 2H + 1)."""
     H, N = int(harmonics), int(samples)
     if H < 0 or N < 2 * H + 1:
-        raise ValueError(f"need H >= 0 and N >= 2H + 1, got H = {H}, N = {N}")
+        raise ParameterError("samples", f"need H >= 0 and N >= 2H + 1, got H = {H}, N = {N}")
     tau = 2 * np.pi * np.arange(N) / N
     order = _orders(H)
     phase = np.outer(tau, order)

@@ -31,6 +31,8 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
+from ..errors import ParameterError
+
 __all__ = ["floquet_exponents", "hill_spectrum", "HillInfo", "multipliers", "GROWTH_TOLERANCE"]
 
 GROWTH_TOLERANCE = 1e-10  # an exponent with Re lambda > GROWTH_TOLERANCE * Omega counts as unstable
@@ -246,7 +248,7 @@ def hill_spectrum(balance, jacobian, omega, damped=True, *, x=None, voltage=0.0,
     state = None
     if balance.rates:
         if x is None:
-            raise ValueError("floquet_exponents: the model has rate terms; pass the state x=")
+            raise ParameterError("x", "floquet_exponents: the model has rate terms; pass the state x=")
         state = (np.asarray(x, dtype=float), float(voltage))
     partial, det_j = None, math.nan
     if 2 * balance.size > dense_limit and not full:

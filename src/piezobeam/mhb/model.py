@@ -19,6 +19,8 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 import scipy.sparse as sp
 
+from ..errors import ParameterError
+
 __all__ = ["SteadyModel", "is_sparse_model", "linear_part", "model_rates"]
 
 
@@ -82,7 +84,7 @@ def model_rates(model) -> int:
     """The model's ``rates`` (0, 1 or 2; 0 when absent)."""
     rates = getattr(model, "rates", 0)
     if isinstance(rates, bool) or rates not in (0, 1, 2):
-        raise ValueError(f"rates: expected 0, 1 or 2, got {rates!r}")
+        raise ParameterError("rates", f"the model's rates must be 0, 1 or 2, got {rates!r}")
     return int(rates)
 
 

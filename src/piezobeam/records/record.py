@@ -13,6 +13,8 @@ from typing import cast
 
 import numpy as np
 
+from ..errors import ParameterError
+
 __all__ = ["Record", "Records", "QUANTITIES"]
 
 #: Measured quantity -> (order n of the time derivative of w, SI unit).  Harmonic k of the
@@ -101,7 +103,7 @@ class Record(StepNames):
 
     def __post_init__(self):
         if self.quantity not in QUANTITIES:
-            raise ValueError(f"quantity must be one of {', '.join(QUANTITIES)}, got {self.quantity!r}")
+            raise ParameterError("quantity", f"expected one of {', '.join(QUANTITIES)}, got {self.quantity!r}")
         object.__setattr__(self, "response", _frozen(self.response))
         n = self.response.size
         if self.drive is not None:

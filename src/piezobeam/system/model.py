@@ -15,7 +15,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from ..errors import ConfigError
+from ..errors import ConfigError, ParameterError
 from .material import Material
 
 __all__ = ["Beam", "Patch", "Damping", "PiezoBeam", "BOUNDARY_CONDITIONS", "FACES", "CONVENTIONS",
@@ -318,7 +318,8 @@ class PiezoBeam:
         for m in self.materials:
             if m.name == name:
                 return m
-        raise KeyError(name)
+        names = ", ".join(repr(m.name) for m in self.materials)
+        raise ParameterError("material", f"no material named {name!r} (the system has {names})")
 
     def check_point(self, x, what: str = "point"):
         """``x`` (m, number or array) if it lies on the beam, else a PiezobeamError naming ``what``."""

@@ -19,6 +19,8 @@ import math
 import re
 from functools import lru_cache
 
+from ..errors import UnitError
+
 __all__ = ["DIMENSIONS", "DimensionError", "to_si", "unit_factor", "MAX_TEXT"]
 
 # Field kind -> the SI unit its value is expressed in.
@@ -49,7 +51,7 @@ _NUMBER = re.compile(r"\s*([+-]?(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?|[+-]?(?
 _TOKEN = re.compile(r"\s*(?:(?P<name>[^\W\d]\w*)|(?P<op>\*\*|\^|\*|/|\(|\))|(?P<int>[+-]?\d+))")
 
 
-class DimensionError(ValueError):
+class DimensionError(UnitError):
     """A unit that is known but cannot express the quantity asked for (``kg`` for a length)."""
 
 
@@ -77,9 +79,9 @@ def to_si(value, kind: str) -> float:
 
     Raises
     ------
-    ValueError
-        With a message suited to follow the field's name: not a number, unknown unit,
-        wrong dimension, or not finite.
+    UnitError
+        (a PiezobeamError and a ValueError) with a message suited to follow the field's name:
+        not a number, unknown unit, wrong dimension, or not finite.
 
     Examples
     --------
@@ -89,19 +91,19 @@ def to_si(value, kind: str) -> float:
     15.5775
     """
     if isinstance(value, bool):
-        raise ValueError(f"expected a number, got {value!r}")
+        raise UnitError(f"expected a number, got {value!r}")
     if isinstance(value, int):
         if abs(value) > 1e300:
-            raise ValueError(f"expected a finite number, got an integer of {len(str(abs(value)))} digits")
+            raise UnitError(f"expected a finite number, got an integer of {len(str(abs(value)))} digits")
         result = float(value)
     elif isinstance(value, float):
         result = value
     elif isinstance(value, str):
         result = _parse(value.strip(), kind)
     else:
-        raise ValueError(f"expected a number or a string with a unit, got {value!r}")
+        raise UnitError(f"expected a number or a string with a unit, got {value!r}")
     if not math.isfinite(result):
-        raise ValueError(f"expected a finite number, got {value!r}")
+        raise UnitError(f"expected a finite number, got {value!r}")
     return result
 
 
@@ -122,8 +124,8 @@ def unit_factor(unit: str, kind: str) -> float:
 
     Raises
     ------
-    ValueError
-        For an unknown unit, one of another dimension, or an unusable factor.
+    UnitError
+        (a PiezobeamError and a ValueError) for an unknown unit, one of another dimension, or an unusable factor.
 
     Examples
     --------
@@ -133,19 +135,19 @@ def unit_factor(unit: str, kind: str) -> float:
     0.159155
     """
     if not isinstance(unit, str) or len(unit) > MAX_TEXT:
-        raise ValueError(f"cannot read {str(unit)[:40]!r} as a unit")
+        raise UnitError(f"cannot read {str(unit)[:40]!r} as a unit")
     factor = _factor(_units(unit.strip(), unit), kind, unit)
     if not (math.isfinite(factor) and factor > 0):
-        raise ValueError(f"unit {unit!r} cannot be used: conversion factor {factor!r}")
+        raise UnitError(f"unit {unit!r} cannot be used: conversion factor {factor!r}")
     return factor
 
 
 def _parse(text: str, kind: str) -> float:
     if len(text) > MAX_TEXT:
-        raise ValueError(f"cannot read a {len(text)}-character text as a quantity (at most {MAX_TEXT})")
+        raise UnitError(f"cannot read a {len(text)}-character text as a quantity (at most {MAX_TEXT})")
     match = _NUMBER.match(text)
     if match is None:
-        raise ValueError(f"cannot read {text!r} as a quantity: expected a number first, e.g. '400 mm'")
+        raise UnitError(f"cannot read {text!r} as a quantity: expected a number first, e.g. '400 mm'")
     magnitude = float(match.group(1))
     rest = text[match.end():].strip()
     if not rest:
@@ -158,7 +160,7 @@ def _units(text: str, whole: str) -> dict:
     tokens = _tokens(text, whole)
     units, pos = _expression(tokens, 0, whole, 0)
     if pos != len(tokens):
-        raise ValueError(f"cannot read {whole!r} as a quantity: unexpected {tokens[pos][1]!r}")
+        raise UnitError(f"cannot read {whole!r} as a quantity: unexpected {tokens[pos][1]!r}")
     return units
 
 
@@ -169,13 +171,13 @@ def _tokens(text: str, whole: str) -> list[tuple[str, str]]:
         if match is None or match.end() == pos:
             if text[pos:].strip() == "":
                 break
-            raise ValueError(f"cannot read {whole!r} as a quantity: unexpected {text[pos:].strip()[:20]!r}")
+            raise UnitError(f"cannot read {whole!r} as a quantity: unexpected {text[pos:].strip()[:20]!r}")
         kind = match.lastgroup
         assert kind is not None  # every alternative of _TOKEN is a named group
         out.append((kind, match.group(kind)))
         pos = match.end()
     if not out:
-        raise ValueError(f"cannot read {whole!r} as a quantity: no unit")
+        raise UnitError(f"cannot read {whole!r} as a quantity: no unit")
     return out
 
 
@@ -184,7 +186,7 @@ def _merge(a: dict, b: dict, sign: int, whole: str) -> dict:
     for name, power in b.items():
         out[name] = out.get(name, 0) + sign * power
         if abs(out[name]) > _MAX_POWER:
-            raise ValueError(f"cannot read {whole!r} as a quantity: power of {name!r} beyond {_MAX_POWER}")
+            raise UnitError(f"cannot read {whole!r} as a quantity: power of {name!r} beyond {_MAX_POWER}")
     return {k: v for k, v in out.items() if v != 0}
 
 
@@ -202,7 +204,7 @@ def _expression(tokens, pos, whole, depth):
 
 def _factor_term(tokens, pos, whole, depth):
     if pos >= len(tokens):
-        raise ValueError(f"cannot read {whole!r} as a quantity: it ends in an operator")
+        raise UnitError(f"cannot read {whole!r} as a quantity: it ends in an operator")
     kind, text = tokens[pos]
     if kind == "name":
         units, pos = {text: 1}, pos + 1
@@ -210,20 +212,20 @@ def _factor_term(tokens, pos, whole, depth):
         units, pos = {}, pos + 1
     elif (kind, text) == ("op", "("):
         if depth >= _MAX_DEPTH:
-            raise ValueError(f"cannot read {whole!r} as a quantity: parentheses nested too deeply")
+            raise UnitError(f"cannot read {whole!r} as a quantity: parentheses nested too deeply")
         units, pos = _expression(tokens, pos + 1, whole, depth + 1)
         if pos >= len(tokens) or tokens[pos] != ("op", ")"):
-            raise ValueError(f"cannot read {whole!r} as a quantity: unbalanced parentheses")
+            raise UnitError(f"cannot read {whole!r} as a quantity: unbalanced parentheses")
         pos += 1
     else:
-        raise ValueError(f"cannot read {whole!r} as a quantity: expected a unit name, got {text!r} "
+        raise UnitError(f"cannot read {whole!r} as a quantity: expected a unit name, got {text!r} "
                          "(write the number once, before the unit; no arithmetic)")
     if pos < len(tokens) and tokens[pos] in (("op", "**"), ("op", "^")):
         if pos + 1 >= len(tokens) or tokens[pos + 1][0] != "int":
-            raise ValueError(f"cannot read {whole!r} as a quantity: a power must be a whole number")
+            raise UnitError(f"cannot read {whole!r} as a quantity: a power must be a whole number")
         power = int(tokens[pos + 1][1])
         if abs(power) > _MAX_POWER:
-            raise ValueError(f"cannot read {whole!r} as a quantity: power {power} beyond {_MAX_POWER}")
+            raise UnitError(f"cannot read {whole!r} as a quantity: power {power} beyond {_MAX_POWER}")
         units = _merge({}, units, power, whole) if power else {}
         pos += 2
     return units, pos
@@ -241,7 +243,7 @@ def _factor(units: dict, kind: str, whole: str) -> float:
             unit = unit * ureg.Unit(ureg.get_name(name)) ** power
     except (pint.errors.UndefinedUnitError, AttributeError, TypeError, ValueError, KeyError):
         names = ", ".join(units)
-        raise ValueError(f"cannot read {whole!r} as a quantity: unknown unit in {names!r}") from None
+        raise UnitError(f"cannot read {whole!r} as a quantity: unknown unit in {names!r}") from None
     try:
         if kind == "frequency":
             return _frequency_factor(ureg, unit, whole)
@@ -251,7 +253,7 @@ def _factor(units: dict, kind: str, whole: str) -> float:
         raise DimensionError(f"{whole!r} has dimension {q.dimensionality}, expected {target or 'a pure number'}"
                              ) from None
     except (OverflowError, ZeroDivisionError):
-        raise ValueError(f"cannot read {whole!r} as a quantity: the unit's factor is out of range") from None
+        raise UnitError(f"cannot read {whole!r} as a quantity: the unit's factor is out of range") from None
 
 
 def _frequency_factor(ureg, unit, whole: str) -> float:
