@@ -195,9 +195,9 @@ def test_curve_function_is_the_expanded_polynomial_31():
     X = np.array([0.02, 0.5, 3.0])
     poly = np.polynomial.polynomial.polyval
     expanded = np.array([poly(x, c) for x, c in zip(X, balance_polynomial(osc, omega=omega, voltage=voltage))])
-    np.testing.assert_allclose(curve_function(osc, voltage, X, omega**2), expanded, rtol=1e-12)
+    np.testing.assert_allclose(curve_function(osc, voltage, X, omega_squared=omega**2), expanded, rtol=1e-12)
     states = harmonic_balance(osc, omega=omega, voltage=voltage)
     for i in range(omega.size):
         for a in states.modal_amplitude[i][np.isfinite(states.modal_amplitude[i])]:
             # against its constant term a_0 = -(f U0)^4
-            assert abs(curve_function(osc, voltage[i], a * a, omega[i] ** 2)) <= 1e-9 * (osc.f * voltage[i]) ** 4
+            assert abs(curve_function(osc, voltage[i], a * a, omega_squared=omega[i] ** 2)) <= 1e-9 * (osc.f * voltage[i]) ** 4

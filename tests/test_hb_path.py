@@ -33,9 +33,9 @@ def test_slow_flow_reaches_each_stable_state_from_nearby_and_p_zero_without_driv
     st = harmonic_balance(SOFT, omega=omega, voltage=u)
     for A, phi, stable in zip(st.modal_amplitude[: st.count], st.phase[: st.count], st.stable[: st.count]):
         if stable:
-            end = settle(SOFT, omega, u, complex(1.02 * A * np.exp(1j * (phi + 0.01))))
+            end = settle(SOFT, omega=omega, voltage=u, start=complex(1.02 * A * np.exp(1j * (phi + 0.01))))
             assert end.success and end.amplitude == pytest.approx(A, rel=1e-9)
-    end = settle(SOFT, omega, 0.0, 0.1 + 0.0j)
+    end = settle(SOFT, omega=omega, voltage=0.0, start=0.1 + 0.0j)
     assert end.success and end.amplitude == 0.0
 
 

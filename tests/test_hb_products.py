@@ -107,6 +107,6 @@ def test_frequency_response_far_beyond_the_material_range_stays_finite(voltage):
     for jump in frf.jumps:
         X, w = jump.from_modal_amplitude**2, jump.omega**2
         # F(w, X) against its constant term -(f U0)^4
-        assert abs(curve_function(osc, voltage, X, w)) <= 1e-8 * (osc.f * voltage) ** 4
+        assert abs(curve_function(osc, voltage, X, omega_squared=w)) <= 1e-8 * (osc.f * voltage) ** 4
         assert abs(jump.to_modal_amplitude - jump.from_modal_amplitude) > 1e-3 * jump.from_modal_amplitude
         assert abs(X - coupling_zero(osc)) > 1e-6 * X

@@ -126,8 +126,8 @@ def test_round_trip_from_time_records_of_an_asymmetric_layout(tmp_path):
     modal = exact_modes(asym, 4)
     f1 = modal.frequencies_hz[0]
     F, U = np.meshgrid([0.99 * f1, 1.01 * f1], np.linspace(20, 100, 5), indexing="ij")
-    recs = simulated_records(reduced_model(asym, modes=(0, 1, 2, 3), modal=modal), 0.37, F.ravel(), U.ravel(),
-                             duration_s=20.0, sample_rate_hz=4000, noise_m=1e-6, seed=3)
+    recs = simulated_records(reduced_model(asym, modes=(0, 1, 2, 3), modal=modal), point=0.37,
+                             frequency_hz=F.ravel(), voltage=U.ravel(), duration_s=20.0, sample_rate_hz=4000, noise_m=1e-6, seed=3)
     table = extract_harmonics(recs, harmonics=3)
     assert table.success and np.all(table.periods_discarded > 10)  # a transient was discarded
     table.to_csv(tmp_path / "one-sided.csv")
@@ -168,8 +168,8 @@ def test_read_harmonics_of_a_records_table(tmp_path):
     from piezobeam.records.synthetic import simulated_records
     from piezobeam.integrate.examples import single_mode
 
-    recs = simulated_records(single_mode(d=0.5, c=(2 * np.pi * 5) ** 2, eps1=1e3), 0.0, [4.0, 4.5], 1.0,
-                             duration_s=8.0, sample_rate_hz=500, noise_m=1e-6)
+    recs = simulated_records(single_mode(d=0.5, c=(2 * np.pi * 5) ** 2, eps1=1e3), point=0.0,
+                             frequency_hz=[4.0, 4.5], voltage=1.0, duration_s=8.0, sample_rate_hz=500, noise_m=1e-6)
     table = extract_harmonics(recs, harmonics=3)
     table.to_csv(tmp_path / "t.csv")
     data = read_harmonics(tmp_path / "t.csv")

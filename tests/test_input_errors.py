@@ -40,3 +40,15 @@ def test_unreadable_quantities_raise_a_unit_error(text):
         to_si(text, "length")
     # a PiezobeamError for the command line, a ValueError for code written against the builtin
     assert isinstance(info.value, PiezobeamError) and isinstance(info.value, ValueError)
+
+
+def test_simulated_records_take_the_frequency_by_keyword():
+    from piezobeam.integrate.examples import single_mode
+    from piezobeam.records import simulated_records
+
+    model = single_mode(d=0.5, c=(2 * np.pi * 5) ** 2, eps1=1e3)
+    with pytest.raises(PiezobeamError, match="frequency_hz="):
+        simulated_records(model, 0.0, [4.0], 1.0, duration_s=1.0)
+    records = simulated_records(model, point=0.0, frequency_hz=[4.0], voltage=1.0, duration_s=1.0,
+                                sample_rate_hz=400)
+    assert len(records.records) == 1 and records.records[0].frequency_hz == 4.0

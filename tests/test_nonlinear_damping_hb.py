@@ -114,14 +114,14 @@ def test_top_and_fold_sensitivities_against_central_differences():
     osc = duffing(mu2=0.01, mu3=0.01)
     names = ("d", "c", "eps1", "g", "mu2", "mu3")
     a, w = resonance_top(osc, [U])
-    top = top_sensitivity(osc, U, a[0] ** 2, w[0] ** 2, names=names)
+    top = top_sensitivity(osc, U, a[0] ** 2, omega_squared=w[0] ** 2, names=names)
 
     def fold_x(o):
-        _, A, _ = fold_points(o, U, (1.055, 1.07), (0.5, 4.0))
+        _, A, _ = fold_points(o, U, omega_band=(1.055, 1.07), x_range=(0.5, 4.0))
         return A[0] ** 2
 
-    W, A, _ = fold_points(osc, U, (1.055, 1.07), (0.5, 4.0))
-    fold = fold_sensitivity(osc, U, A[0] ** 2, W[0] ** 2, names=names)
+    W, A, _ = fold_points(osc, U, omega_band=(1.055, 1.07), x_range=(0.5, 4.0))
+    fold = fold_sensitivity(osc, U, A[0] ** 2, omega_squared=W[0] ** 2, names=names)
     for i, name in enumerate(names):
         h = 1e-4 * (abs(getattr(osc, name)) or 0.01)
         up, down = replace(osc, **{name: getattr(osc, name) + h}), replace(osc, **{name: getattr(osc, name) - h})

@@ -179,7 +179,7 @@ def backbone(osc, *, omega_band=None, band_hz=None, voltages, points=400, shape_
     """
     omega_band = band_to_omega(omega_band, band_hz)
     voltages = np.atleast_1d(np.asarray(voltages, float))
-    rows = [_peak(osc, u, omega_band, points) for u in voltages]
+    rows = [_peak(osc, u, omega_band=omega_band) for u in voltages]
     amp, om, sweep, kind, top_a, top_w = (np.array(v) for v in zip(*rows))
     amp, om, top_a, top_w = (np.asarray(v, float) for v in (amp, om, top_a, top_w))
     top = np.nanmax(np.concatenate([amp, [0.0]]))
@@ -191,7 +191,7 @@ def backbone(osc, *, omega_band=None, band_hz=None, voltages, points=400, shape_
                     amplitude_label=amplitude_label)
 
 
-def _peak(osc, voltage, omega_band, points):
+def _peak(osc, voltage, *, omega_band):
     """(A, Omega, sweep, kind, unreachable A, unreachable Omega) at one voltage (NaN outside the band)."""
     a, w, sweep, kind, top_a, top_w = (v[0] for v in reachable_peaks(osc, [voltage]))
     if voltage == 0:

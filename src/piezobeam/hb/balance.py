@@ -33,15 +33,15 @@ __all__ = ["balance_terms", "damping_slope", "amplitude_terms", "amplitude_slope
            "paper_eq32_coefficients", "phase_of"]
 
 
-def balance_terms(osc, omega, voltage):
+def balance_terms(osc, *, omega, voltage):
     """The four scalars of the balance, k, D, F, G, broadcast over omega and voltage.
 
     Parameters
     ----------
     osc : SingleModeOscillator
-    omega : array_like
+    omega : array_like, keyword
         Omega, rad/s.
-    voltage : array_like
+    voltage : array_like, keyword
         U0, V.
 
     Returns
@@ -53,7 +53,7 @@ def balance_terms(osc, omega, voltage):
     return (osc.c - osc.m * omega**2, osc.d * omega, osc.f * voltage, osc.g * voltage)
 
 
-def damping_slope(osc, omega):
+def damping_slope(osc, *, omega):
     """E = Omega (mu2 / 4 + 3/4 mu3 Omega^2): the balance's D + E X of non-linear damping.
 
     Oscillators (or namespaces) without mu2 and mu3 give 0.
@@ -61,7 +61,7 @@ def damping_slope(osc, omega):
     Parameters
     ----------
     osc : SingleModeOscillator
-    omega : array_like
+    omega : array_like, keyword
         Omega, rad/s.
 
     Returns
@@ -100,17 +100,18 @@ def amplitude_slopes(osc):
     return 0.75 * osc.g, 0.25 * osc.g, 0.75 * osc.eps1
 
 
-def damping_of(osc, X, w):
-    """d_eq = d + X (mu2 / 4 + 3/4 mu3 w) at X = A^2, w = Omega^2 and its slope dd_eq/dX.
+def damping_of(osc, X, *, omega_squared):
+    """d_eq = d + X (mu2 / 4 + 3/4 mu3 w) at X = A^2, w = Omega^2 (``omega_squared``, (rad/s)^2)
+    and its slope dd_eq/dX.
 
     The first-harmonic damping of the non-linear damping (docs/damping.md); plain arithmetic
     on the attributes d, mu2, mu3 (absent: 0), so complex steps go through.
     """
-    slope = 0.25 * getattr(osc, "mu2", 0.0) + 0.75 * getattr(osc, "mu3", 0.0) * w
+    slope = 0.25 * getattr(osc, "mu2", 0.0) + 0.75 * getattr(osc, "mu3", 0.0) * omega_squared
     return osc.d + X * slope, slope
 
 
-def curve_function(osc, voltage, X, w):
+def curve_function(osc, voltage, X, *, omega_squared):
     """F(w, X) = X Q^2 (kappa - m w)^2 + d^2 w X P^2 - P^2 Q^2, zero on a steady state.
 
     Eq. (31) with w = Omega^2 and P, Q, kappa of :func:`amplitude_terms` (P, Q times U0);
@@ -120,12 +121,15 @@ def curve_function(osc, voltage, X, w):
     Parameters
     ----------
     osc : SingleModeOscillator
-    voltage, X, w : array_like, broadcastable
-        U0 (V), A^2 ((units of p)^2) and Omega^2 ((rad/s)^2).
+    voltage, X : array_like, broadcastable
+        U0 (V) and A^2 ((units of p)^2).
+    omega_squared : array_like, keyword, broadcastable
+        w = Omega^2, (rad/s)^2.
     """
+    w = omega_squared
     P, Q, kappa = amplitude_terms(osc, X)
     P, Q = voltage * P, voltage * Q
-    d, _ = damping_of(osc, X, w)
+    d, _ = damping_of(osc, X, omega_squared=w)
     return X * Q**2 * (kappa - osc.m * w) ** 2 + d**2 * w * X * P**2 - P**2 * Q**2
 
 
@@ -138,8 +142,8 @@ def balance_residual(osc, *, omega, voltage, a, b):
     ndarray, shape (..., 2)
         Zero at a single-harmonic steady state.
     """
-    k, D, F, G = balance_terms(osc, omega, voltage)
-    E = damping_slope(osc, omega)
+    k, D, F, G = balance_terms(osc, omega=omega, voltage=voltage)
+    E = damping_slope(osc, omega=omega)
     rc, rs = residual_components(k, D, F, G, osc.eps1, np.asarray(a, float), np.asarray(b, float), E)
     return np.stack(np.broadcast_arrays(rc, rs), axis=-1)
 
@@ -193,8 +197,8 @@ def balance_polynomial(osc, *, omega, voltage):
     ndarray, shape (..., 6)
         a_i in ascending powers of X.
     """
-    k, D, F, G = balance_terms(osc, omega, voltage)
-    E = damping_slope(osc, omega)
+    k, D, F, G = balance_terms(osc, omega=omega, voltage=voltage)
+    E = damping_slope(osc, omega=omega)
     e = osc.eps1
     k2, D2, F2, G2 = k * k, D * D, F * F, G * G
     DE, E2 = D * E, E * E
@@ -222,7 +226,7 @@ def paper_eq32_coefficients(osc, *, omega, voltage):
     -------
     ndarray, shape (..., 6)
     """
-    k, D, F, G = balance_terms(osc, omega, voltage)
+    k, D, F, G = balance_terms(osc, omega=omega, voltage=voltage)
     e, eb = osc.eps1, -G
     k2, D2, F2 = k * k, D * D, F * F
     return np.stack([
@@ -250,7 +254,7 @@ def phase_of(osc, *, omega, voltage, amplitude):
     omega, voltage = np.broadcast_arrays(np.asarray(omega, float), np.asarray(voltage, float))
     A = np.asarray(amplitude, float)
     P, Q, kappa = amplitude_terms(osc, A * A)
-    K, D = kappa - osc.m * omega**2, osc.d * omega + damping_slope(osc, omega) * A * A
+    K, D = kappa - osc.m * omega**2, osc.d * omega + damping_slope(osc, omega=omega) * A * A
     P, Q = voltage * P, voltage * Q
     with np.errstate(divide="ignore", invalid="ignore"):
         cos_phi = np.where(P != 0, K * A / P, 0.0)

@@ -8,7 +8,8 @@ to cancellation; here they are refined on the polynomials themselves, and the fo
 sensitivity to the coefficients follows by implicit differentiation.  The functions only
 read the attributes m, d, c, eps1, f, g (and mu2, mu3 of the non-linear damping, whose d_eq
 = d + X (mu2/4 + 3/4 mu3 w) replaces d in F) of the oscillator, so complex steps go through.
-The closed top quartic (:func:`top_quartic`) holds for a constant d only.
+The closed top quartic (:func:`top_quartic`) holds for a constant d only.  Omega^2 is passed
+by keyword, ``omega_squared`` ((rad/s)^2), like every frequency.
 """
 
 from __future__ import annotations
@@ -36,13 +37,14 @@ def coupling_zero(osc):
     return -osc.f / (0.75 * osc.g) if osc.g * osc.f < 0 else float("nan")
 
 
-def _fold_function(osc, voltage, X, w):
+def _fold_function(osc, voltage, X, *, omega_squared):
     """dF/dX at (w, X), divided by Q^2; zero at a vertical tangent of A(Omega)."""
+    w = omega_squared
     P, Q, kappa = _pq(osc, voltage, X)
     dP, dQ, dL = amplitude_slopes(osc)
     dP, dQ = dP * voltage, dQ * voltage
     L = kappa - osc.m * w
-    d, d_x = damping_of(osc, X, w)
+    d, d_x = damping_of(osc, X, omega_squared=w)
     fx = (Q**2 * L**2 + 2 * X * Q * dQ * L**2 + 2 * X * Q**2 * L * dL
           + d**2 * w * (P**2 + 2 * X * P * dP) + 2 * d * d_x * w * X * P**2
           - 2 * P * dP * Q**2 - 2 * P**2 * Q * dQ)
@@ -107,32 +109,34 @@ def _polish_top(osc, voltage, X, rel=1e-6):
     return brentq(lambda x: top_function(osc, voltage, x), lo, hi, xtol=1e-16 * X, rtol=1e-15)
 
 
-def _fold_residual(osc, voltage, X, w):
+def _fold_residual(osc, voltage, X, *, omega_squared):
     """(F, dF/dX) at (X, w), both zero at a fold; polynomials, so complex steps are exact."""
     P, Q, kappa = _pq(osc, voltage, X)
-    return np.array([curve_function(osc, voltage, X, w), _fold_function(osc, voltage, X, w) * Q**2])
+    return np.array([curve_function(osc, voltage, X, omega_squared=omega_squared),
+                     _fold_function(osc, voltage, X, omega_squared=omega_squared) * Q**2])
 
 
-def _polish_fold(osc, voltage, X, w, steps=3, trust=1e-6):
+def _polish_fold(osc, voltage, X, *, omega_squared, steps=3, trust=1e-6):
     """Newton on (F, dF/dX) = 0 in (X, w) from a fold located on the square-root form of the
     curve (whose cancellation limits it to about 1e-10); Jacobian by complex steps."""
-    return _newton(_fold_residual, osc, voltage, X, w, steps, trust)
+    return _newton(_fold_residual, osc, voltage, X, omega_squared=omega_squared, steps=steps, trust=trust)
 
 
-def polish_top(osc, voltage, X, w, steps=3, trust=1e-6):
-    """Newton on (F, dF/dw) = 0 in (X, w) from a top bracketed on a discriminant (whose
-    cancellation limits it to about 1e-10); any damping, the non-linear one included."""
-    return _newton(_top_residual, osc, voltage, X, w, steps, trust)
+def polish_top(osc, voltage, X, *, omega_squared, steps=3, trust=1e-6):
+    """Newton on (F, dF/dw) = 0 in (X, w = ``omega_squared``) from a top bracketed on a
+    discriminant (whose cancellation limits it to about 1e-10); any damping, the non-linear
+    one included.  Returns the polished (X, w)."""
+    return _newton(_top_residual, osc, voltage, X, omega_squared=omega_squared, steps=steps, trust=trust)
 
 
-def _newton(residual, osc, voltage, X, w, steps, trust):
+def _newton(residual, osc, voltage, X, *, omega_squared, steps, trust):
     """A few Newton steps on the two equations ``residual`` in (X, w), each within ``trust``
     (relative); stops at the first step that leaves it and keeps the last point."""
-    x = np.array([X, w], float)
+    x = np.array([X, omega_squared], float)
     scale = np.abs(x)
     for _ in range(steps):
-        r = residual(osc, voltage, x[0], x[1]).real
-        J = _jacobian(residual, osc, voltage, x[0], x[1])
+        r = residual(osc, voltage, x[0], omega_squared=x[1]).real
+        J = _jacobian(residual, osc, voltage, x[0], omega_squared=x[1])
         try:
             step = np.linalg.solve(J, -r)
         except np.linalg.LinAlgError:
@@ -143,61 +147,65 @@ def _newton(residual, osc, voltage, X, w, steps, trust):
     return float(x[0]), float(x[1])
 
 
-def _fold_jacobian(osc, voltage, X, w):
+def _fold_jacobian(osc, voltage, X, *, omega_squared):
     """d(F, dF/dX)/d(X, w) at (X, w), shape (2, 2), by complex steps."""
-    return _jacobian(_fold_residual, osc, voltage, X, w)
+    return _jacobian(_fold_residual, osc, voltage, X, omega_squared=omega_squared)
 
 
-def _jacobian(residual, osc, voltage, X, w):
+def _jacobian(residual, osc, voltage, X, *, omega_squared):
     """d residual / d(X, w) at (X, w), shape (2, 2), by complex steps."""
+    w = omega_squared
     scale = (abs(X) or 1.0, abs(w) or 1.0)
     J = np.empty((2, 2))
     for k in range(2):
         dx = [0.0, 0.0]
         dx[k] = 1e-20j * scale[k]
-        J[:, k] = residual(osc, voltage, X + dx[0], w + dx[1]).imag / (1e-20 * scale[k])
+        J[:, k] = residual(osc, voltage, X + dx[0], omega_squared=w + dx[1]).imag / (1e-20 * scale[k])
     return J
 
 
-def _top_residual(osc, voltage, X, w):
+def _top_residual(osc, voltage, X, *, omega_squared):
     """(F, dF/dw) at (X, w), both zero at a top (the sides of the curve merge, dX/dw = 0)."""
+    w = omega_squared
     P, Q, kappa = _pq(osc, voltage, X)
-    d, _ = damping_of(osc, X, w)
+    d, _ = damping_of(osc, X, omega_squared=w)
     eta = 0.75 * getattr(osc, "mu3", 0.0) * X
     fw = -2 * osc.m * X * Q**2 * (kappa - osc.m * w) + X * P**2 * (d * d + 2 * d * eta * w)
-    return np.array([curve_function(osc, voltage, X, w), fw])
+    return np.array([curve_function(osc, voltage, X, omega_squared=w), fw])
 
 
-def _implicit_sensitivity(residual, osc, voltage, X, w, names):
+def _implicit_sensitivity(residual, osc, voltage, X, *, omega_squared, names):
     """dX/dtheta of a root (X, w) of the two equations ``residual``: implicit differentiation,
     -J^{-1} dr/dtheta, every derivative by complex steps (polynomials in X, w, theta)."""
     from types import SimpleNamespace
 
-    J = _jacobian(residual, osc, voltage, X, w)
+    J = _jacobian(residual, osc, voltage, X, omega_squared=omega_squared)
     base = {n: getattr(osc, n, 0.0) for n in ("m", "d", "c", "eps1", "f", "g", "mu2", "mu3")}
     ref = abs(base["d"]) / max(abs(X), 1e-300)
     out = np.empty(len(names))
     for i, name in enumerate(names):
         h = 1e-20 * (abs(base[name]) or (ref if name in ("mu2", "mu3") else 1.0))
         shifted = SimpleNamespace(**{**base, name: base[name] + 1j * h})
-        r_theta = residual(shifted, voltage, X, w).imag / h
+        r_theta = residual(shifted, voltage, X, omega_squared=omega_squared).imag / h
         out[i] = -np.linalg.solve(J, r_theta)[0]
     return out
 
 
-def top_sensitivity(osc, voltage, X, w, names=("d", "c", "eps1", "g", "mu2", "mu3")):
-    """dX/dtheta of a top (X = A^2, w = Omega^2), which solves (F, dF/dw) = 0; for any
-    damping, the non-linear one included (:func:`fold_sensitivity` for folds).
+def top_sensitivity(osc, voltage, X, *, omega_squared, names=("d", "c", "eps1", "g", "mu2", "mu3")):
+    """dX/dtheta of a top (X = A^2, w = Omega^2 = ``omega_squared`` in (rad/s)^2), which solves
+    (F, dF/dw) = 0; for any damping, the non-linear one included (:func:`fold_sensitivity`
+    for folds).
 
     Returns
     -------
     ndarray, shape (len(names),)
     """
-    return _implicit_sensitivity(_top_residual, osc, voltage, X, w, names)
+    return _implicit_sensitivity(_top_residual, osc, voltage, X, omega_squared=omega_squared, names=names)
 
 
-def fold_sensitivity(osc, voltage, X, w, names=("d", "c", "eps1", "g")):
-    """dX/dtheta of a fold (X = A^2, w = Omega^2) for the coefficients ``names`` of ``osc``.
+def fold_sensitivity(osc, voltage, X, *, omega_squared, names=("d", "c", "eps1", "g")):
+    """dX/dtheta of a fold (X = A^2, w = Omega^2 = ``omega_squared`` in (rad/s)^2) for the
+    coefficients ``names`` of ``osc``.
 
     The fold solves (F, dF/dX) = 0 (module docstring); implicit differentiation gives
     d(X, w)/dtheta = -J^{-1} d(F, dF/dX)/dtheta, every derivative by complex steps (the
@@ -207,4 +215,4 @@ def fold_sensitivity(osc, voltage, X, w, names=("d", "c", "eps1", "g")):
     -------
     ndarray, shape (len(names),)
     """
-    return _implicit_sensitivity(_fold_residual, osc, voltage, X, w, names)
+    return _implicit_sensitivity(_fold_residual, osc, voltage, X, omega_squared=omega_squared, names=names)

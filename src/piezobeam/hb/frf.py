@@ -46,7 +46,7 @@ def _w_polynomial(osc, voltage, X):
     c0 = kappa^2 - P^2 / X; a quadratic (c3 = 0) without mu3.
     """
     P, Q, kappa = _pq(osc, voltage, X)
-    delta, _ = damping_of(osc, X, 0.0)
+    delta, _ = damping_of(osc, X, omega_squared=0.0)
     eta = 0.75 * getattr(osc, "mu3", 0.0) * X
     with np.errstate(divide="ignore", invalid="ignore"):
         rho = P**2 / Q**2
@@ -105,7 +105,7 @@ def scanned_tops(osc, voltage, x_range, n=3000):
     X = _sign_change_roots(lambda x: _discriminant(osc, voltage, x), _x_grid(*x_range, n=n))
     w = top_w(osc, X)
     keep = np.isfinite(w) & (w > 0)
-    return np.array([polish_top(osc, voltage, x, y)[0] for x, y in zip(X[keep], w[keep])], float)
+    return np.array([polish_top(osc, voltage, x, omega_squared=y)[0] for x, y in zip(X[keep], w[keep])], float)
 
 
 def _cubic_sides(c3, c2, c1, c0):
@@ -174,12 +174,12 @@ def _x_grid(lo, hi, n=3000, peaks=()):
     return X[(X >= lo) & (X <= hi)]
 
 
-def search_range(osc, voltage, omega_band, amplitudes):
+def search_range(osc, voltage, *, omega_band, amplitudes):
     """X = A^2 range holding every fold and peak of the curve in the band.
 
     From the steady amplitudes found on a frequency grid, widened by a factor 4 each way,
     and up to the bound A <= |Q| / (d Omega) of the sin-balance at g = 0, so that peaks
-    sharper than the grid are not missed.
+    sharper than the grid are not missed.  ``omega_band`` in rad/s.
     """
     A = np.asarray(amplitudes, float)
     A = A[np.isfinite(A) & (A > 0)]
@@ -203,8 +203,9 @@ def peak_amplitudes(osc, voltage, x_range):
     return np.sqrt(np.array([_polish_top(osc, voltage, x) for x in X], float))
 
 
-def fold_points(osc, voltage, omega_band, x_range):
-    """Vertical tangents (dOmega/dA = 0, saddle-nodes) of the response curve in the band.
+def fold_points(osc, voltage, *, omega_band, x_range):
+    """Vertical tangents (dOmega/dA = 0, saddle-nodes) of the response curve in the band
+    ``omega_band`` (rad/s), with X = A^2 searched in ``x_range``.
 
     Returns
     -------
@@ -216,11 +217,11 @@ def fold_points(osc, voltage, omega_band, x_range):
     folds = []
     for side in (0, 1):
         def fold(x, side=side):
-            return _fold_function(osc, voltage, x, _sides(osc, voltage, x)[side])
+            return _fold_function(osc, voltage, x, omega_squared=_sides(osc, voltage, x)[side])
         for X in _sign_change_roots(fold, grid):
             if abs(X - crossing) <= 1e-9 * X:
                 continue  # the sides touch and swap there (P = 0): no fold
-            X, w = _polish_fold(osc, voltage, float(X), float(_sides(osc, voltage, X)[side]))
+            X, w = _polish_fold(osc, voltage, float(X), omega_squared=float(_sides(osc, voltage, X)[side]))
             omega = float(np.sqrt(w))
             if omega_band[0] <= omega <= omega_band[1]:
                 folds.append((omega, float(np.sqrt(X))))
@@ -255,8 +256,8 @@ def jump_points(osc, *, omega_band, voltage, x_range):
         land on) are left out.
     """
     jumps = []
-    for omega, amplitude, phase in zip(*fold_points(osc, voltage, omega_band, x_range)):
-        jump = jump_from_fold(osc, voltage, float(omega), float(amplitude), float(phase))
+    for omega, amplitude, phase in zip(*fold_points(osc, voltage, omega_band=omega_band, x_range=x_range)):
+        jump = jump_from_fold(osc, voltage, omega=float(omega), amplitude=float(amplitude), phase=float(phase))
         if jump is not None:
             jumps.append(jump)
     return tuple(jumps)
@@ -266,8 +267,9 @@ def jump_points(osc, *, omega_band, voltage, x_range):
 FOLD_OVERSHOOT = 1e-4
 
 
-def jump_from_fold(osc, voltage, omega, amplitude, phase, *, keep_runaway=False):
-    """The Jump of a slow sweep at the fold (omega, amplitude, phase), or None.
+def jump_from_fold(osc, voltage, *, omega, amplitude, phase, keep_runaway=False):
+    """The Jump of a slow sweep at the fold (``omega`` in rad/s, ``amplitude`` A in units of p,
+    ``phase`` in rad), or None.
 
     The sweep direction is the one in which the fold's branch ends (fewer steady states
     just past the fold); the destination is the stable state the slow flow reaches from
@@ -280,7 +282,7 @@ def jump_from_fold(osc, voltage, omega, amplitude, phase, *, keep_runaway=False)
     below, above = harmonic_balance(osc, omega=[omega - delta, omega + delta], voltage=voltage).count
     sweep = "up" if below > above else "down"
     past = omega + delta if sweep == "up" else omega - delta
-    end = settle(osc, past, voltage, complex(amplitude * np.exp(1j * phase)))
+    end = settle(osc, omega=past, voltage=voltage, start=complex(amplitude * np.exp(1j * phase)))
     if not end.success:
         if not keep_runaway:
             return None
@@ -439,7 +441,7 @@ def frequency_response(osc, *, omega_band=None, band_hz=None, voltage, points=40
         empty = np.full((2, 0), np.nan)
         return FrequencyResponse(states, np.zeros(0), empty, empty.astype(bool), (),
                                  strain_limit, amplitude_label)
-    x_range = search_range(osc, voltage, band, A)
+    x_range = search_range(osc, voltage, omega_band=band, amplitudes=A)
     amplitudes = _curve_amplitudes(osc, voltage, A.min(), A.max(), x_range)
     omega, stable = response_curve(osc, voltage, amplitudes)
     inside = (omega >= band[0]) & (omega <= band[1])

@@ -183,8 +183,9 @@ class ResonancePeaks(ResultMixin):
                 "unreachable_top_frequency_hz": w / (2 * np.pi), "success": self.success, "message": self.message})
 
 
-def _tops(osc, voltage, band, x_range):
-    """(A, Omega, phi) of each top of the response curve with Omega in the band."""
+def _tops(osc, voltage, *, omega_band, x_range):
+    """(A, Omega, phi) of each top of the response curve with Omega in ``omega_band`` (rad/s)."""
+    band = omega_band
     A = peak_amplitudes(osc, voltage, x_range)
     w = np.array([np.nanmean(_sides(osc, voltage, a * a)) if np.isfinite(_sides(osc, voltage, a * a)).any()
                   else np.nan for a in A])
@@ -208,9 +209,9 @@ def _nearest(candidates, z):
 class _Walker:
     """The grid walk of :func:`sweep_path` (one direction)."""
 
-    def __init__(self, osc, voltage, grid, direction, folds, tops):
-        self.osc, self.voltage, self.grid, self.direction = osc, voltage, grid, direction
-        states = harmonic_balance(osc, omega=grid, voltage=voltage)
+    def __init__(self, osc, voltage, *, omega_grid, direction, folds, tops):
+        self.osc, self.voltage, self.grid, self.direction = osc, voltage, omega_grid, direction
+        states = harmonic_balance(osc, omega=omega_grid, voltage=voltage)
         self.z = _phasors(states)
         self.stable = states.stable
         self.folds = [f for f in folds if f.sweep == direction]
@@ -219,12 +220,12 @@ class _Walker:
         self.jumps = []
         self.candidates = []  # (A, Omega, kind)
 
-    def _settle(self, omega, z):
+    def _settle(self, z, *, omega):
         self.runs += 1
-        return settle(self.osc, float(omega), self.voltage, complex(z))
+        return settle(self.osc, omega=float(omega), voltage=self.voltage, start=complex(z))
 
     def start(self):
-        end = self._settle(self.grid[0], 0.0)
+        end = self._settle(0.0, omega=self.grid[0])
         if not end.success:
             return None
         return self.z[0][_nearest(np.where(self.stable[0], self.z[0], np.nan), end.phasor)]
@@ -256,7 +257,7 @@ class _Walker:
             return None
         new = stable_next[k]
         if abs(new - z) > _FAR * max(abs(z), abs(new)):
-            end = self._settle(self.grid[i + 1], z)
+            end = self._settle(z, omega=self.grid[i + 1])
             if not end.success:
                 return None
             new = stable_next[_nearest(stable_next, end.phasor)]
@@ -327,8 +328,8 @@ def sweep_path(osc, *, omega_band=None, band_hz=None, voltage, direction, points
     if direction == "down":
         grid = grid[::-1]
     if folds is None or tops is None:
-        folds, tops = _curve_features(osc, voltage, band, points)
-    walker = _Walker(osc, voltage, grid, direction, folds, tops)
+        folds, tops = _curve_features(osc, voltage, omega_band=band, points=points)
+    walker = _Walker(osc, voltage, omega_grid=grid, direction=direction, folds=folds, tops=tops)
     path = np.full(grid.size, np.nan, complex)
     z = walker.start()
     message = f"sweep {direction} followed the band"
@@ -367,16 +368,17 @@ def _finish(walker, path, message) -> SweepPath:
                      tops_passed=np.array([a for a, _ in passed], float))
 
 
-def _curve_features(osc, voltage, band, points):
-    """Jumps and tops of the response curve over the band."""
+def _curve_features(osc, voltage, *, omega_band, points):
+    """Jumps and tops of the response curve over ``omega_band`` (rad/s)."""
+    band = omega_band
     states = harmonic_balance(osc, omega=np.linspace(band[0], band[1], int(points)), voltage=voltage)
     A = states.modal_amplitude[np.isfinite(states.modal_amplitude) & (states.modal_amplitude > 0)]
     if A.size == 0:
         return [], (np.zeros(0), np.zeros(0), np.zeros(0))
-    x_range = search_range(osc, voltage, band, A)
-    folds = [jump_from_fold(osc, voltage, float(w), float(a), float(p), keep_runaway=True)
-             for w, a, p in zip(*fold_points(osc, voltage, band, x_range))]
-    return folds, _tops(osc, voltage, band, x_range)
+    x_range = search_range(osc, voltage, omega_band=band, amplitudes=A)
+    folds = [jump_from_fold(osc, voltage, omega=float(w), amplitude=float(a), phase=float(p), keep_runaway=True)
+             for w, a, p in zip(*fold_points(osc, voltage, omega_band=band, x_range=x_range))]
+    return folds, _tops(osc, voltage, omega_band=band, x_range=x_range)
 
 
 @keyword_arguments()
@@ -408,7 +410,7 @@ def resonance_peaks(osc, *, omega_band=None, band_hz=None, voltage, points=400) 
     """
     omega_band = band_to_omega(omega_band, band_hz)
     band = (float(min(omega_band)), float(max(omega_band)))
-    folds, tops = _curve_features(osc, float(voltage), band, points)
+    folds, tops = _curve_features(osc, float(voltage), omega_band=band, points=points)
     paths = {d: sweep_path(osc, voltage=voltage, omega_band=band, direction=d, points=points, folds=folds, tops=tops)
              for d in ("up", "down")}
     reached = np.array([any(np.any(p.tops_passed == a) for p in paths.values()) for a in tops[0]], bool)

@@ -79,8 +79,8 @@ def reachable_peaks(osc, voltage):
         kind = np.full(U.size, "", dtype=object)
         for side in (0, 1):
             w = _branch(osc, U[:, None], X, side)
-            values = _fold_function(osc, U[:, None], X, w)
-            xf, wf = _first_fold(osc, U, X, w, values, crossing)
+            values = _fold_function(osc, U[:, None], X, omega_squared=w)
+            xf, wf = _first_fold(osc, U, X, omega_squared=w, values=values, crossing=crossing)
             w_top = top_w(osc, top)
             xs = np.where(np.isfinite(xf), xf, top)
             ws = np.where(np.isfinite(xf), wf, w_top)
@@ -168,7 +168,7 @@ def _top_range(osc, voltage):
     the linear amplitude at the natural frequency (the damping only lowers it)."""
     if voltage == 0:
         return (1.0, 2.0)
-    linear = float(osc.linear_amplitude(omega=osc.natural_frequency, voltage=voltage))
+    linear = float(osc.linear_amplitude(omega=osc.natural_omega, voltage=voltage))
     return ((1e-4 * linear) ** 2, (10 * linear) ** 2)
 
 
@@ -181,7 +181,7 @@ def _padded(rows):
     return out
 
 
-def _first_fold(osc, U, X, w, values, crossing, steps=8, trust=2e-2):
+def _first_fold(osc, U, X, *, omega_squared, values, crossing, steps=8, trust=2e-2):
     """(X, w) of the first sign change of the fold function along each row, Newton-polished
     on (F, dF/dX) = 0; NaN where there is none.  A bracket holding the crossing point (where
     the fold function vanishes without a fold) is skipped."""
@@ -197,13 +197,13 @@ def _first_fold(osc, U, X, w, values, crossing, steps=8, trust=2e-2):
     a, b = X[rows, i], X[rows, i + 1]
     va, vb = values[rows, i], values[rows, i + 1]
     x = a - va * (b - a) / (vb - va)
-    wa, wb = w[rows, i], w[rows, i + 1]
+    wa, wb = omega_squared[rows, i], omega_squared[rows, i + 1]
     y = wa + (x - a) * (wb - wa) / (b - a)
     for _ in range(steps):
-        r = _fold_residual(osc, U, x, y).real
+        r = _fold_residual(osc, U, x, omega_squared=y).real
         hx, hy = 1e-20 * np.abs(x), 1e-20 * np.abs(y)
-        jx = _fold_residual(osc, U, x + 1j * hx, y).imag / hx
-        jy = _fold_residual(osc, U, x, y + 1j * hy).imag / hy
+        jx = _fold_residual(osc, U, x + 1j * hx, omega_squared=y).imag / hx
+        jy = _fold_residual(osc, U, x, omega_squared=y + 1j * hy).imag / hy
         det = jx[0] * jy[1] - jy[0] * jx[1]
         dx = (-r[0] * jy[1] + r[1] * jy[0]) / det
         dy = (-jx[0] * r[1] + jx[1] * r[0]) / det

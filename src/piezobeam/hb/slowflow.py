@@ -84,18 +84,18 @@ class Settled:
         return complex(self.amplitude * np.exp(1j * self.phase)) if self.success else complex(np.nan)
 
 
-def settle(osc, omega, voltage, start, *, bound=None) -> Settled:
+def settle(osc, *, omega, voltage, start, bound=None) -> Settled:
     """Integrate the slow flow at fixed (Omega, U0) from ``start`` until a stable state is reached.
 
     Parameters
     ----------
     osc : SingleModeOscillator
         Needs damping d > 0 (the flow's time constant is 2 m / d).
-    omega : float
+    omega : float, keyword
         Omega, rad/s.
-    voltage : float
+    voltage : float, keyword
         U0, V.
-    start : complex
+    start : complex, keyword
         a + i b of the initial state (units of p).
     bound : float, optional
         |a + i b| beyond which the flow counts as running away (default 100 times the
@@ -116,8 +116,8 @@ def settle(osc, omega, voltage, start, *, bound=None) -> Settled:
     bound = 100.0 * scale if bound is None else float(bound)
     # p = 0 (a state when f U0 = 0) is reached within _SNAP of the scale
     snap_at = np.where(targets == 0, _SNAP * scale, _SNAP * np.abs(targets))
-    k, D, F, G = (float(v) for v in balance_terms(osc, omega, voltage))
-    E = float(damping_slope(osc, omega))
+    k, D, F, G = (float(v) for v in balance_terms(osc, omega=omega, voltage=voltage))
+    E = float(damping_slope(osc, omega=omega))
     tau = 2 * osc.m / osc.d
     w2 = 2 * osc.m * omega
     a, b = float(start.real), float(start.imag)

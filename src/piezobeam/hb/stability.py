@@ -27,9 +27,10 @@ from .balance import balance_terms, damping_slope, residual_jacobian_entries
 __all__ = ["residual_jacobian", "slow_flow_jacobian", "is_stable"]
 
 
-def _entries(osc, omega, voltage, a, b):
-    k, D, _, G = balance_terms(osc, omega, voltage)
-    return residual_jacobian_entries(k, D, G, osc.eps1, a, b, damping_slope(osc, omega))
+def _entries(osc, *, omega, voltage, a, b):
+    omega, voltage, a, b = (np.asarray(v, float) for v in (omega, voltage, a, b))
+    k, D, _, G = balance_terms(osc, omega=omega, voltage=voltage)
+    return residual_jacobian_entries(k, D, G, osc.eps1, a, b, damping_slope(osc, omega=omega))
 
 
 @keyword_arguments()
@@ -46,8 +47,7 @@ def residual_jacobian(osc, *, omega, voltage, a, b):
     -------
     ndarray, shape (..., 2, 2)
     """
-    j11, j12, j21, j22 = np.broadcast_arrays(*_entries(osc, *(np.asarray(v, float)
-                                                              for v in (omega, voltage, a, b))))
+    j11, j12, j21, j22 = np.broadcast_arrays(*_entries(osc, omega=omega, voltage=voltage, a=a, b=b))
     return np.stack([np.stack([j11, j12], -1), np.stack([j21, j22], -1)], -2)
 
 
@@ -79,6 +79,7 @@ def is_stable(osc, *, omega, voltage, a, b):
     -------
     ndarray of bool
     """
-    j11, j12, j21, j22 = _entries(osc, *(np.asarray(v, float) for v in (omega, voltage, a, b)))
+    j11, j12, j21, j22 = _entries(osc, omega=omega, voltage=voltage, a=a, b=b)
     with np.errstate(invalid="ignore"):
         return np.asarray(j11 * j22 - j12 * j21 > 0)
+

@@ -207,7 +207,7 @@ def harmonic_balance(osc, *, omega=None, frequency_hz=None, voltage, shape_at_po
     shape = omega.shape
     w, u = omega.ravel(), voltage.ravel()
 
-    rows, A, phase = _candidates(osc, w, u)
+    rows, A, phase = _candidates(osc, omega=w, voltage=u)
     stable = is_stable(osc, omega=w[rows], voltage=u[rows], a=A * np.cos(phase), b=A * np.sin(phase))
     order = np.lexsort((A, rows))
     rows, A, phase, stable = rows[order], A[order], phase[order], stable[order]
@@ -238,23 +238,24 @@ def _per_voltage(limit, voltage):
     return out
 
 
-def _candidates(osc, w, u):
+def _candidates(osc, *, omega, voltage):
     """Verified steady states as flat arrays (row, A, phi): roots of (31), and p = 0 if f U0 = 0."""
-    _, _, F, G = balance_terms(osc, w, u)
-    degree, lowest = _degrees(osc, F, G, damping_slope(osc, w))
+    w, u = omega, voltage
+    _, _, F, G = balance_terms(osc, omega=w, voltage=u)
+    degree, lowest = _degrees(osc, F, G, damping_slope(osc, omega=w))
     rows, X = positive_real_candidates(balance_polynomial(osc, omega=w, voltage=u), degree, lowest)
     A = np.sqrt(X)
     phase = phase_of(osc, omega=w[rows], voltage=u[rows], amplitude=A)
-    ok = _satisfies_balance(osc, w[rows], u[rows], A, phase)
+    ok = _satisfies_balance(osc, omega=w[rows], voltage=u[rows], A=A, phase=phase)
     trivial = np.flatnonzero(F == 0)
     return (np.concatenate([rows[ok], trivial]), np.concatenate([A[ok], np.zeros(trivial.size)]),
             np.concatenate([phase[ok], np.zeros(trivial.size)]))
 
 
-def _satisfies_balance(osc, omega, voltage, A, phase):
+def _satisfies_balance(osc, *, omega, voltage, A, phase):
     """Back-substitution: (A, phi) makes both balance residuals vanish (relative test)."""
     r = balance_residual(osc, omega=omega, voltage=voltage, a=A * np.cos(phase), b=A * np.sin(phase))
-    k, D, F, G = balance_terms(osc, omega, voltage)
+    k, D, F, G = balance_terms(osc, omega=omega, voltage=voltage)
     X = A * A
     scale = (np.abs(k) * A + osc.damping_at(A, omega=omega) * omega * A + 0.75 * abs(osc.eps1) * X * A
              + np.abs(F) + 0.75 * np.abs(G) * X)

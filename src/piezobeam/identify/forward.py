@@ -102,7 +102,7 @@ def balance_function(X, c, d, eps1, g, m, f, omega, voltage, mu2=0.0, mu3=0.0):
     """G = X (K^2 Q^2 + D^2 P^2) - P^2 Q^2 of eq. (31); zero on a steady state
     (:func:`piezobeam.hb.balance.curve_function` at w = Omega^2; D includes the
     non-linear damping mu2, mu3)."""
-    return curve_function(_coefficients(c, d, eps1, g, m, f, mu2, mu3), voltage, X, omega**2)
+    return curve_function(_coefficients(c, d, eps1, g, m, f, mu2, mu3), voltage, X, omega_squared=omega**2)
 
 
 def peak_function(X, c, d, eps1, g, m, f, omega, voltage, mu2=0.0, mu3=0.0):

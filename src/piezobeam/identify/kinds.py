@@ -192,11 +192,12 @@ class BackboneKind(CurveKind):
                     out[i] = 0.0 if A[i] == 0 else np.nan
                     continue
                 sensitivity = fold_sensitivity if kind[i] == "fold" else top_sensitivity
-                out[i] = sensitivity(k, float(np.asarray(curve.voltage)[i]), A[i] ** 2, omega[i] ** 2,
+                out[i] = sensitivity(k, float(np.asarray(curve.voltage)[i]), A[i] ** 2, omega_squared=omega[i] ** 2,
                                      names=("d", "c", "eps1", "g", "mu2", "mu3"))
             return out
         for i in np.flatnonzero(kind == "fold"):
-            out[i, :4] = fold_sensitivity(k, float(np.asarray(curve.voltage)[i]), A[i] ** 2, omega[i] ** 2)
+            out[i, :4] = fold_sensitivity(k, float(np.asarray(curve.voltage)[i]), A[i] ** 2,
+                                          omega_squared=omega[i] ** 2)
         return out
 
     def branches(self, k, shape: float, voltage, omega, solver):

@@ -13,13 +13,15 @@ from __future__ import annotations
 
 import numpy as np
 
+from .._frequency import keyword_arguments
 from ..errors import PiezobeamError
 from .record import Record, Records
 
 __all__ = ["simulated_records"]
 
 
-def simulated_records(model, point: float, frequency_hz, voltage, *, duration_s: float,
+@keyword_arguments()
+def simulated_records(model, *, point: float, frequency_hz, voltage, duration_s: float,
                       sample_rate_hz: float = 10_000.0, noise_m: float = 0.0, seed: int = 0,
                       label: str = "", source: str = "<simulated>") -> Records:
     """Displacement records of ``model`` at ``point`` for every (frequency, voltage) step.
@@ -28,9 +30,9 @@ def simulated_records(model, point: float, frequency_hz, voltage, *, duration_s:
     ----------
     model : piezobeam.rom.ReducedModel
         The n-mode Ritz model of eq. (25).
-    point : float
+    point : float, keyword
         Measurement point x, m.
-    frequency_hz, voltage : array_like, shape (r,)
+    frequency_hz, voltage : array_like, shape (r,), keyword
         Omega / 2 pi (Hz) and U0 (V) of each record (broadcast).
     duration_s : float
         Record length, s (rounded to whole periods, at least four).
