@@ -110,3 +110,18 @@ def test_frequency_response_far_beyond_the_material_range_stays_finite(voltage):
         assert abs(curve_function(osc, voltage, X, omega_squared=w)) <= 1e-8 * (osc.f * voltage) ** 4
         assert abs(jump.to_modal_amplitude - jump.from_modal_amplitude) > 1e-3 * jump.from_modal_amplitude
         assert abs(X - coupling_zero(osc)) > 1e-6 * X
+
+
+def test_stability_of_a_curve_point_matches_the_steady_states():
+    """stable_at (phase from the balance, then the slow flow) agrees with harmonic_balance's
+    verdict on its own roots; of three coexisting Duffing states the middle one is the saddle."""
+    from piezobeam.hb.stability import stable_at
+
+    osc = SingleModeOscillator(m=1.0, d=0.02, c=1.0, eps1=0.1, f=1.0)
+    states = harmonic_balance(osc, omega=1.1, voltage=0.05)
+    A = states.modal_amplitude[np.isfinite(states.modal_amplitude)]
+    assert A.size == 3
+    got = stable_at(osc, omega=1.1, voltage=0.05, amplitude=A)
+    np.testing.assert_array_equal(got, states.stable[np.isfinite(states.modal_amplitude)])
+    assert got.tolist() == [True, False, True]
+    assert not stable_at(osc, omega=np.nan, voltage=0.05, amplitude=A[0])

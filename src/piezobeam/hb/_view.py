@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -13,13 +14,16 @@ if TYPE_CHECKING:
     from .steady import SteadyStates
 
 
+@dataclass(frozen=True, eq=False)
 class StatesView(ResultMixin):
-    """Mixin for products holding ``states`` (SteadyStates) and ``strain_limit``: the result
-    protocol (:mod:`piezobeam.results`) taken from the states."""
+    """Base of the products holding ``states`` (SteadyStates, the first field) and, by keyword,
+    ``strain_limit`` (peak strain above which the material law is extrapolated) and
+    ``amplitude_label`` (the plots' amplitude axis): the result protocol
+    (:mod:`piezobeam.results`) taken from the states."""
 
     states: SteadyStates
-    strain_limit: float
-    amplitude_label: str
+    strain_limit: float = field(default=1e-4, kw_only=True)
+    amplitude_label: str = field(default="amplitude A", kw_only=True)
 
     @property
     def success(self) -> bool:

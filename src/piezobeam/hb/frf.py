@@ -29,8 +29,8 @@ from . import _plot
 from ._view import StatesView
 from .balance import damping_of, phase_of
 from .folds import _fold_function, _polish_fold, _polish_top, _pq, coupling_zero, polish_top
-from .stability import is_stable
-from .steady import SteadyStates, harmonic_balance
+from .stability import stable_at
+from .steady import harmonic_balance
 
 __all__ = ["Jump", "FrequencyResponse", "frequency_response", "response_curve", "jump_points",
            "fold_points", "jump_from_fold",
@@ -314,9 +314,7 @@ def response_curve(osc, voltage, amplitudes):
     """
     A = np.asarray(amplitudes, float)
     omega = np.sqrt(_sides(osc, voltage, A * A))
-    phase = phase_of(osc, omega=np.nan_to_num(omega), voltage=voltage, amplitude=A)
-    stable = is_stable(osc, omega=omega, voltage=voltage, a=A * np.cos(phase), b=A * np.sin(phase)) & np.isfinite(omega)
-    return omega, stable
+    return omega, stable_at(osc, omega=omega, voltage=voltage, amplitude=A)
 
 
 @dataclass(frozen=True, eq=False)
@@ -337,18 +335,16 @@ class FrequencyResponse(StatesView):
     strain_limit : float
         Peak strain above which the material law is extrapolated.
     amplitude_label : str
+        (``strain_limit`` and ``amplitude_label`` by keyword.)
 
     ``success``, ``status``, ``message`` and ``counters`` are those of ``states``;
     :meth:`to_dict` is what ``piezobeam frf --json`` prints (docs/json.md).
     """
 
-    states: SteadyStates
     curve_modal_amplitude: np.ndarray
     curve_omega: np.ndarray
     curve_stable: np.ndarray
     jumps: tuple
-    strain_limit: float = 1e-4
-    amplitude_label: str = "amplitude A"
 
     @property
     def omega(self) -> np.ndarray:
@@ -440,7 +436,7 @@ def frequency_response(osc, *, omega_band=None, band_hz=None, voltage, points=40
     if A.size == 0:
         empty = np.full((2, 0), np.nan)
         return FrequencyResponse(states, np.zeros(0), empty, empty.astype(bool), (),
-                                 strain_limit, amplitude_label)
+                                 strain_limit=float(strain_limit), amplitude_label=amplitude_label)
     x_range = search_range(osc, voltage, omega_band=band, amplitudes=A)
     amplitudes = _curve_amplitudes(osc, voltage, A.min(), A.max(), x_range)
     omega, stable = response_curve(osc, voltage, amplitudes)

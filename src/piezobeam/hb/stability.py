@@ -22,9 +22,9 @@ from __future__ import annotations
 import numpy as np
 
 from .._frequency import keyword_arguments
-from .balance import balance_terms, damping_slope, residual_jacobian_entries
+from .balance import balance_terms, damping_slope, phase_of, residual_jacobian_entries
 
-__all__ = ["residual_jacobian", "slow_flow_jacobian", "is_stable"]
+__all__ = ["residual_jacobian", "slow_flow_jacobian", "is_stable", "stable_at"]
 
 
 def _entries(osc, *, omega, voltage, a, b):
@@ -83,3 +83,26 @@ def is_stable(osc, *, omega, voltage, a, b):
     with np.errstate(invalid="ignore"):
         return np.asarray(j11 * j22 - j12 * j21 > 0)
 
+
+@keyword_arguments()
+def stable_at(osc, *, omega, voltage, amplitude):
+    """Whether the steady state of amplitude A at (Omega, U0) is stable; False where Omega or
+    U0 is not finite (a point of an amplitude-parametrised curve that does not exist).
+
+    The state's phase follows from the balance (:func:`~piezobeam.hb.balance.phase_of`),
+    then :func:`is_stable` decides.
+
+    Parameters
+    ----------
+    osc : SingleModeOscillator
+    omega, voltage, amplitude : array_like, keyword, broadcastable
+        Omega (rad/s), U0 (V) and A (units of p).
+
+    Returns
+    -------
+    ndarray of bool
+    """
+    A = np.asarray(amplitude, float)
+    phase = phase_of(osc, omega=np.nan_to_num(omega), voltage=np.nan_to_num(voltage), amplitude=A)
+    stable = is_stable(osc, omega=omega, voltage=voltage, a=A * np.cos(phase), b=A * np.sin(phase))
+    return stable & np.isfinite(omega) & np.isfinite(voltage)

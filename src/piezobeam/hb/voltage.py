@@ -19,9 +19,9 @@ from ..errors import PiezobeamError
 from ..results import json_value
 from . import _plot
 from ._view import StatesView
-from .balance import amplitude_terms, phase_of
-from .stability import is_stable
-from .steady import SteadyStates, harmonic_balance
+from .balance import amplitude_terms
+from .stability import stable_at
+from .steady import harmonic_balance
 
 __all__ = ["AmplitudeVoltage", "amplitude_vs_voltage", "voltage_curve"]
 
@@ -51,9 +51,7 @@ def voltage_curve(osc, *, omega, amplitudes):
     with np.errstate(divide="ignore", invalid="ignore"):
         U = A * np.sqrt((K / p) ** 2 + (osc.damping_at(A, omega=omega) * omega / q) ** 2)
     U = np.where(np.isfinite(U), U, np.nan)
-    phase = phase_of(osc, omega=omega, voltage=np.nan_to_num(U), amplitude=A)
-    stable = is_stable(osc, omega=omega, voltage=U, a=A * np.cos(phase), b=A * np.sin(phase)) & np.isfinite(U)
-    return U, stable
+    return U, stable_at(osc, omega=omega, voltage=U, amplitude=A)
 
 
 @dataclass(frozen=True, eq=False)
@@ -71,15 +69,13 @@ class AmplitudeVoltage(StatesView):
     curve_stable : ndarray of bool, shape (M,)
     strain_limit : float
     amplitude_label : str
+        (``strain_limit`` and ``amplitude_label`` by keyword.)
     """
 
-    states: SteadyStates
     linear_modal_amplitude: np.ndarray
     curve_modal_amplitude: np.ndarray
     curve_voltage: np.ndarray
     curve_stable: np.ndarray
-    strain_limit: float = 1e-4
-    amplitude_label: str = "amplitude A"
 
     @property
     def voltage(self) -> np.ndarray:
