@@ -156,3 +156,31 @@ def test_the_jumps_of_the_multi_harmonic_engine_are_the_one_jump_type():
         assert set(j.to_dict()) >= {"frequency_hz", "from_m", "to_m", "direction", "sweep"}
         assert j.direction == ("up" if j.to_m > j.from_m else "down") and j.omega == pytest.approx(
             2 * np.pi * j.frequency_hz)
+
+
+def _chirp_sweep(duration):
+    from piezobeam.records import Record
+    from piezobeam.records.sweep import extract_sweep
+
+    rate = 400.0
+    t = np.arange(int(duration * rate)) / rate
+    theta = 2 * np.pi * (2.0 * t + 0.5 * (1.0 / duration) * t * t)  # 2 Hz rising to 3 Hz
+    record = Record(response=1e-3 * np.cos(theta - 0.3), quantity="displacement", sample_rate_hz=rate,
+                    start_s=0.0, frequency_hz=2.0, voltage=1.0, drive=np.cos(theta), point=0.1,
+                    source="chirp.csv")
+    return extract_sweep(record, harmonics=2)
+
+
+def test_sweep_harmonics_follow_the_protocol():
+    """A chirp of constant response amplitude and phase lag: the windows recover both, with an
+    error of first order in the sweep rate (the drive's phase is interpolated linearly within
+    each cycle while the chirp's is quadratic): half the rate, half the error."""
+    fast, slow = _chirp_sweep(40.0), _chirp_sweep(80.0)
+    _check(fast)
+    assert fast.counters["windows"] == fast.frequency_hz.size >= 16 and fast.direction == "up"
+    assert fast.jump_hz is None and fast.to_dict()["windows"] == fast.counters["windows"]
+    errors = [(np.max(np.abs(s.amplitude[:, 1] / 1e-3 - 1)), np.max(np.abs(s.phase[:, 1] + 0.3)))
+              for s in (fast, slow)]
+    for e_fast, e_slow in zip(*errors):
+        assert 1.8 < e_fast / e_slow < 2.2
+    assert errors[0][0] < 2e-4 and errors[0][1] < 4e-3

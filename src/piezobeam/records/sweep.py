@@ -23,11 +23,13 @@ measured offsets), which the standard errors do not include.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from ..errors import DataError
 from ..integrate.results import SweepCurve
+from ..results import Status, json_value, new_axes
 from .fourier import fit_window, polar
 from .result import _readonly as _ro
 from .steps import rising_crossings
@@ -52,6 +54,10 @@ class SweepHarmonics:
     point : float
         m (NaN if the record does not say).
     source : str
+    success, status, message, counters
+        The result protocol (properties): an extraction that cannot be done raises
+        DataError, so a result is a SUCCESS; ``message`` says what was found, the counter
+        ``windows`` how many windows were fitted.
     """
 
     frequency_hz: np.ndarray
@@ -97,13 +103,49 @@ class SweepHarmonics:
             raise DataError(f"{self.source}: the sweep's measurement point is not known: give point=")
         return SweepObservation(float(np.median(self.voltage)), band, x, **given)
 
-    def to_dict(self) -> dict:
-        return {"source": self.source, "direction": self.direction, "point_m": self.point,
-                "frequency_hz": self.frequency_hz.tolist(), "voltage_v": self.voltage.tolist(),
-                "amplitude_m": self.amplitude.tolist(), "amplitude_se_m": self.amplitude_se.tolist(),
-                "phase_rad": self.phase.tolist(), "phase_se_rad": self.phase_se.tolist(),
-                "jump_hz": None if self.jump_hz is None else list(self.jump_hz),
-                "peak_m": list(self.peak_m), "peak_hz": list(self.peak_hz)}
+    @property
+    def success(self) -> bool:
+        return True
+
+    @property
+    def status(self) -> Status:
+        return Status.SUCCESS
+
+    @property
+    def message(self) -> str:
+        jump = "no jump" if self.jump_hz is None else f"jump at {self.jump_hz[0]:.6g} Hz"
+        return (f"{self.source}: sweep {self.direction}, {self.frequency_hz.size} windows "
+                f"{self.frequency_hz.min():.6g} to {self.frequency_hz.max():.6g} Hz; {jump}; peak "
+                f"{self.peak_m[0]:.5g} m at {self.peak_hz[0]:.6g} Hz")
+
+    @property
+    def counters(self) -> dict[str, int]:
+        return {"windows": int(self.frequency_hz.size)}
+
+    def plot(self, ax: Any = None) -> Any:
+        """The fundamental amplitude of each window against its frequency, the peak and the
+        jump marked; returns the Axes."""
+        ax = new_axes(ax)
+        ax.plot(self.frequency_hz, self.amplitude[:, 1] * 1e3, ".-", ms=2, lw=0.8, label=f"sweep {self.direction}")
+        ax.plot([self.peak_hz[0]], [self.peak_m[0] * 1e3], "o", mfc="none", color="k", label="peak")
+        if self.jump_hz is not None:
+            ax.axvline(self.jump_hz[0], color="C3", ls=":", label="jump")
+        ax.set_xlabel("frequency (Hz)")
+        ax.set_ylabel("fundamental amplitude of w (mm)")
+        ax.legend(fontsize="small")
+        return ax
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready (docs/records.md): the windows' harmonics, the jump and the peak, and the
+        protocol's ``success``, ``status``, ``message`` and ``windows``."""
+        return json_value({
+            "success": self.success, "status": self.status.value, "message": self.message, **self.counters,
+            "source": self.source, "direction": self.direction, "point_m": self.point,
+            "frequency_hz": self.frequency_hz, "voltage_v": self.voltage,
+            "amplitude_m": self.amplitude, "amplitude_se_m": self.amplitude_se,
+            "phase_rad": self.phase, "phase_se_rad": self.phase_se,
+            "jump_hz": None if self.jump_hz is None else list(self.jump_hz),
+            "peak_m": list(self.peak_m), "peak_hz": list(self.peak_hz)})
 
 
 def extract_sweep(record, *, harmonics: int = 3, cycles: int = 1, jump_ratio: float = 1.5,
