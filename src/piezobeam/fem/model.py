@@ -9,7 +9,8 @@ chosen convention).  Lagrange's equations with Rayleigh damping (eq. 28) read
 
     M q'' + D q' + f_int(q, U) = 0,    f_int = dPi/dq = int B^T M(kappa, U) dx,
 
-so the electrical forcing is part of -dPi/dq.  Its linear part is the load vector per
+so the electrical forcing is part of -dPi/dq (a lossy section adds the non-linear material
+damping f_d(q, q'), :attr:`FEModel.material_damping`).  Its linear part is the load vector per
 volt ``load = -int B^T Gamma0 dx`` (the virtual work of U Gamma0 delta kappa), and the
 linear stiffness is K = int B^T EI B dx.  Every integral uses Gauss quadrature exact for
 the polynomial degree of its integrand (kappa is linear on an element).
@@ -26,6 +27,7 @@ import scipy.sparse as sp
 from ..errors import PiezobeamError
 from ..system import PiezoBeam
 from .assembly import Assembler
+from .damping import MaterialDamping, material_damping
 from .hermite import curvature_matrix, gauss_rule, points_for_degree, shape_functions
 from .mesh import Mesh, build_mesh
 
@@ -63,8 +65,9 @@ class FEModel:
             from ..errors import ConfigError
             raise ConfigError("beam.geometry",
                               f"the finite elements are geometrically linear; geometry = "
-                              f"{system.beam.geometry!r} is modelled by the Ritz model (and stretching "
-                              "by piezobeam.geometry.fe.fe_stretching_model)")
+                              f"{system.beam.geometry!r} is modelled by the Ritz model (and on the elements by "
+                              "piezobeam.geometry.fe.fe_stretching_model or "
+                              "piezobeam.geometry.fe_inextensible.fe_inextensible_model)")
         return cls(system, build_mesh(system, elements=elements, size=size, **mesh_options))
 
     # -- element data --------------------------------------------------------------
@@ -163,6 +166,12 @@ class FEModel:
         """D in band storage, shape (10, n)."""
         d = self.system.damping
         return self.assembler.band(d.alpha * self._element_mass + d.beta * self._element_stiffness)
+
+    @cached_property
+    def material_damping(self) -> MaterialDamping | None:
+        """The non-linear material damping f_d(q, v) of the sections (:mod:`.damping`), or None
+        when no section has ``strain_damping_2`` or ``rate_damping_3``."""
+        return material_damping(self)
 
     @cached_property
     def load(self) -> np.ndarray:

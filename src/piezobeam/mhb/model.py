@@ -65,13 +65,27 @@ class SteadyModel(Protocol):
         Largest strain magnitude of the states q (N, n); reported per point when present.
     """
 
-    n: int
-    degree: int
-    mass: object
-    damping: object
-    stiffness: object
-    output: np.ndarray
-    pattern: tuple
+    # read-only members: frozen dataclasses and plain classes alike provide them
+    @property
+    def n(self) -> int: ...
+
+    @property
+    def degree(self) -> int: ...
+
+    @property
+    def mass(self) -> object: ...
+
+    @property
+    def damping(self) -> object: ...
+
+    @property
+    def stiffness(self) -> object: ...
+
+    @property
+    def output(self) -> np.ndarray: ...
+
+    @property
+    def pattern(self) -> tuple: ...
 
     def force(self, q, u):
         """f_nl(q) - u e(q) at samples q (N, n), u (N,); returns (N, n)."""
