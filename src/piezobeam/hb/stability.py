@@ -22,14 +22,15 @@ from __future__ import annotations
 import numpy as np
 
 from .._frequency import keyword_arguments
-from .balance import balance_terms, damping_slope, residual_jacobian_entries
+from .balance import balance_terms, damping_slope, phase_of, residual_jacobian_entries
 
-__all__ = ["residual_jacobian", "slow_flow_jacobian", "is_stable"]
+__all__ = ["residual_jacobian", "slow_flow_jacobian", "is_stable", "stable_at"]
 
 
-def _entries(osc, omega, voltage, a, b):
-    k, D, _, G = balance_terms(osc, omega, voltage)
-    return residual_jacobian_entries(k, D, G, osc.eps1, a, b, damping_slope(osc, omega))
+def _entries(osc, *, omega, voltage, a, b):
+    omega, voltage, a, b = (np.asarray(v, float) for v in (omega, voltage, a, b))
+    k, D, _, G = balance_terms(osc, omega=omega, voltage=voltage)
+    return residual_jacobian_entries(k, D, G, osc.eps1, a, b, damping_slope(osc, omega=omega))
 
 
 @keyword_arguments()
@@ -46,8 +47,7 @@ def residual_jacobian(osc, *, omega, voltage, a, b):
     -------
     ndarray, shape (..., 2, 2)
     """
-    j11, j12, j21, j22 = np.broadcast_arrays(*_entries(osc, *(np.asarray(v, float)
-                                                              for v in (omega, voltage, a, b))))
+    j11, j12, j21, j22 = np.broadcast_arrays(*_entries(osc, omega=omega, voltage=voltage, a=a, b=b))
     return np.stack([np.stack([j11, j12], -1), np.stack([j21, j22], -1)], -2)
 
 
@@ -79,6 +79,30 @@ def is_stable(osc, *, omega, voltage, a, b):
     -------
     ndarray of bool
     """
-    j11, j12, j21, j22 = _entries(osc, *(np.asarray(v, float) for v in (omega, voltage, a, b)))
+    j11, j12, j21, j22 = _entries(osc, omega=omega, voltage=voltage, a=a, b=b)
     with np.errstate(invalid="ignore"):
         return np.asarray(j11 * j22 - j12 * j21 > 0)
+
+
+@keyword_arguments()
+def stable_at(osc, *, omega, voltage, amplitude):
+    """Whether the steady state of amplitude A at (Omega, U0) is stable; False where Omega or
+    U0 is not finite (a point of an amplitude-parametrised curve that does not exist).
+
+    The state's phase follows from the balance (:func:`~piezobeam.hb.balance.phase_of`),
+    then :func:`is_stable` decides.
+
+    Parameters
+    ----------
+    osc : SingleModeOscillator
+    omega, voltage, amplitude : array_like, keyword, broadcastable
+        Omega (rad/s), U0 (V) and A (units of p).
+
+    Returns
+    -------
+    ndarray of bool
+    """
+    A = np.asarray(amplitude, float)
+    phase = phase_of(osc, omega=np.nan_to_num(omega), voltage=np.nan_to_num(voltage), amplitude=A)
+    stable = is_stable(osc, omega=omega, voltage=voltage, a=A * np.cos(phase), b=A * np.sin(phase))
+    return stable & np.isfinite(omega) & np.isfinite(voltage)

@@ -83,14 +83,14 @@ def peak_sensitivity(k, X, curve) -> np.ndarray:
     voltage = np.asarray(curve.voltage, float)
     if not has_nonlinear_damping(k):
         for i in map(int, np.flatnonzero(kind == "fold")):
-            out[i, :4] = fold_sensitivity(k, float(voltage[i]), A[i] ** 2, omega[i] ** 2)
+            out[i, :4] = fold_sensitivity(k, float(voltage[i]), A[i] ** 2, omega_squared=omega[i] ** 2)
         return out
     for i in range(out.shape[0]):
         if not (np.isfinite(A[i]) and A[i] > 0):
             out[i] = 0.0 if A[i] == 0 else np.nan
             continue
         sensitivity = fold_sensitivity if kind[i] == "fold" else top_sensitivity
-        out[i] = sensitivity(k, float(voltage[i]), A[i] ** 2, omega[i] ** 2, names=_ALL)
+        out[i] = sensitivity(k, float(voltage[i]), A[i] ** 2, omega_squared=omega[i] ** 2, names=_ALL)
     return out
 
 

@@ -19,6 +19,8 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 import scipy.sparse as sp
 
+from ..errors import ParameterError
+
 __all__ = ["SteadyModel", "is_sparse_model", "linear_part", "model_rates"]
 
 
@@ -63,13 +65,27 @@ class SteadyModel(Protocol):
         Largest strain magnitude of the states q (N, n); reported per point when present.
     """
 
-    n: int
-    degree: int
-    mass: object
-    damping: object
-    stiffness: object
-    output: np.ndarray
-    pattern: tuple
+    # read-only members: frozen dataclasses and plain classes alike provide them
+    @property
+    def n(self) -> int: ...
+
+    @property
+    def degree(self) -> int: ...
+
+    @property
+    def mass(self) -> object: ...
+
+    @property
+    def damping(self) -> object: ...
+
+    @property
+    def stiffness(self) -> object: ...
+
+    @property
+    def output(self) -> np.ndarray: ...
+
+    @property
+    def pattern(self) -> tuple: ...
 
     def force(self, q, u):
         """f_nl(q) - u e(q) at samples q (N, n), u (N,); returns (N, n)."""
@@ -82,7 +98,7 @@ def model_rates(model) -> int:
     """The model's ``rates`` (0, 1 or 2; 0 when absent)."""
     rates = getattr(model, "rates", 0)
     if isinstance(rates, bool) or rates not in (0, 1, 2):
-        raise ValueError(f"rates: expected 0, 1 or 2, got {rates!r}")
+        raise ParameterError("rates", f"the model's rates must be 0, 1 or 2, got {rates!r}")
     return int(rates)
 
 
