@@ -53,7 +53,8 @@ def _check(result):
     assert all(isinstance(v, int) for v in result.counters.values())
     text = json.dumps(result.to_dict(), allow_nan=False)  # plain JSON: NaN written as null
     out = json.loads(text)
-    assert out["status"] == result.status.value and set(result.counters) <= set(out)
+    # the engine's paths keep "status" in JSON for the continuation's outcome (docs/json.md)
+    assert out.get("result_status", out["status"]) == result.status.value and set(result.counters) <= set(out)
     for value in vars(result).values():
         if isinstance(value, np.ndarray) and value.size:
             with pytest.raises(ValueError):
