@@ -3,7 +3,8 @@
 One row is one measured steady state: the voltage amplitude U0, the excitation frequency,
 the amplitude of the fundamental harmonic of the deflection and the point it was measured
 at.  Quantity columns are named ``NAME_UNIT`` (``voltage_V``, ``frequency_Hz``,
-``amplitude_mm``, ``point_cm``, ``amplitude_um`` ...); the unit is read with pint.  Optional
+``amplitude_mm``, ``point_cm``, ``amplitude_um`` ...); the unit is read by
+:mod:`piezobeam.system.units` (:mod:`.readers`).  Optional
 text columns: ``curve`` (a label grouping rows into curves), ``kind`` (``amplitude``,
 ``backbone`` or ``sweep``) and ``mode`` (1-based).  Lines starting with ``#`` are comments.
 Every error is a :class:`~piezobeam.errors.DataError` naming the file and the line
@@ -24,6 +25,7 @@ import numpy as np
 from .._textfiles import read_text, write_text
 from ..errors import DataError, PiezobeamError
 from .kinds import CURVE_KINDS, CurveKind, curve_kind
+from .readers import QUANTITIES, Table, parse_table, unit_factor
 
 __all__ = ["Curve", "KINDS", "read_csv", "read_measurements", "write_csv", "unit_factor"]
 
@@ -36,10 +38,9 @@ _KIND_ALIASES = {
     "backbone": "backbone", "peak": "backbone", "resonance": "backbone",
     "sweep": "sweep", "frequency": "sweep", "frequency_response": "sweep",
 }
-# column -> (kind of piezobeam.system.units, SI unit, smallest non-zero and largest SI value: below,
-# a number underflows in the fit's polynomials; beyond, it is a typing error and overflows)
-_QUANTITIES = {"voltage": ("voltage", "V", 1e-12, 1e7), "frequency": ("frequency", "Hz", 1e-6, 1e10),
-               "amplitude": ("length", "m", 1e-15, 1e3), "point": ("length", "m", 0.0, 1e4)}
+# column -> smallest non-zero and largest SI value: below, a number underflows in the fit's
+# polynomials; beyond, it is a typing error and overflows
+_RANGE = {"voltage": (1e-12, 1e7), "frequency": (1e-6, 1e10), "amplitude": (1e-15, 1e3), "point": (0.0, 1e4)}
 _TEXT = ("curve", "kind", "mode")
 
 
@@ -135,121 +136,74 @@ def read_csv(path, point: float | None = None) -> tuple[Curve, ...]:
 
 def parse_csv(text: str, source: str = "<string>", point: float | None = None) -> tuple[Curve, ...]:
     """Parse the text of a measurement file; ``source`` names it in errors."""
-    rows = [(i, line) for i, line in enumerate(text.splitlines(), start=1)
-            if line.strip() and not line.lstrip().startswith("#")]
-    if not rows:
-        last = max(1, len(text.splitlines()))
-        raise DataError(f"{source}:{last}: empty file: expected a header line and data rows")
-    header_line, header = rows[0]
-    names = next(csv.reader([header]))
-    columns = _header(names, source, header_line, point)
-    if len(rows) == 1:
-        raise DataError(f"{source}:{header_line}: no data rows after the header")
-    table = [_row(fields, columns, len(names), source, i, header_line) for i, fields in
-             ((i, next(csv.reader([line]))) for i, line in rows[1:])]
-    return _curves(table, columns, source, point)
+    table = parse_table(text, source)
+    columns = _header(table, point)
+    return _curves([_row(table, line, fields, columns) for line, fields in table.rows], source, point)
 
 
-@dataclass(frozen=True)
-class _Column:
-    index: int
-    quantity: str
-    factor: float = 1.0  # to SI
-
-
-def _header(names, source, line, point) -> dict[str, _Column]:
-    columns: dict[str, _Column] = {}
-    for index, raw in enumerate(names):
-        name = raw.strip()
+def _header(table: Table, point) -> dict[str, tuple[int, float]]:
+    """quantity -> (index, factor to SI)."""
+    columns: dict[str, tuple[int, float]] = {}
+    for index, name in enumerate(table.names):
         quantity, _, unit = name.partition("_")
         quantity = quantity.lower()
         if name.lower() in _TEXT:
             quantity, factor = name.lower(), 1.0
-        elif quantity in _QUANTITIES:
+        elif quantity in QUANTITIES:
             if not unit:
-                raise DataError(f"{source}:{line}: column {name!r} needs a unit, e.g. "
-                                f"{quantity}_{'mm' if _QUANTITIES[quantity][1] == 'm' else _QUANTITIES[quantity][1]}")
-            factor = _unit_factor(unit, quantity, name, source, line)
+                si = QUANTITIES[quantity][1]
+                raise table.error(table.header_line, f"column {name!r} needs a unit, e.g. "
+                                  f"{quantity}_{'mm' if si == 'm' else si}")
+            factor = table.unit(name, unit, quantity)
         else:
             continue  # extra columns (notes, phase ...) are ignored
         if quantity in columns:
-            raise DataError(f"{source}:{line}: more than one {quantity} column")
-        columns[quantity] = _Column(index, quantity, factor)
+            raise table.error(table.header_line, f"more than one {quantity} column")
+        columns[quantity] = (index, factor)
     required = ["voltage", "frequency", "amplitude"] + (["point"] if point is None else [])
     missing = [q for q in required if q not in columns]
     if missing:
         hint = " (or give the point as an option)" if "point" in missing else ""
-        raise DataError(f"{source}:{line}: missing column(s) "
-                        f"{', '.join(q + '_UNIT' for q in missing)}{hint}; header is {', '.join(names)}")
+        raise table.missing(missing, f"{hint}; header is {', '.join(table.names)}")
     return columns
 
 
-def unit_factor(unit: str, quantity: str) -> float:
-    """The factor to SI of ``unit`` (``mm``, ``kHz``, ``rad/s`` ... as in a column name, read by
-    :func:`piezobeam.system.units.unit_factor`; rad/s becomes Hz) for a ``quantity`` column
-    (voltage, frequency, amplitude, point); PiezobeamError for an unknown unit or one of
-    another dimension (:func:`read_csv` adds the file and line).
-    """
-    from ..system import units
-
-    kind, target = _QUANTITIES[quantity][:2]
-    try:
-        return units.unit_factor(unit, kind)
-    except units.DimensionError:
-        raise PiezobeamError(f"unit {unit!r} cannot express {quantity} "
-                             f"(expected something convertible to {target})") from None
-    except ValueError as err:
-        raise PiezobeamError(f"unknown unit {unit!r} ({err})") from None
-
-
-def _unit_factor(unit, quantity, column, source, line) -> float:
-    try:
-        return unit_factor(unit, quantity)
-    except PiezobeamError as err:
-        raise DataError(f"{source}:{line}: column {column!r}: {err}") from None
-
-
-def _row(fields, columns, header_width, source, line, header_line) -> dict:
-    width = max(c.index for c in columns.values()) + 1
+def _row(table: Table, line: int, fields: list[str], columns) -> dict:
+    width, header_width = max(i for i, _ in columns.values()) + 1, len(table.names)
     if len(fields) < width:
-        raise DataError(f"{source}:{line}: expected at least {width} fields, got {len(fields)}")
+        raise table.error(line, f"expected at least {width} fields, got {len(fields)}")
     if len(fields) > header_width and any(f.strip() for f in fields[header_width:]):
-        raise DataError(f"{source}:{line}: {len(fields)} fields but the header (line {header_line}) "
-                        f"names {header_width} columns: a value without a column (a stray comma, "
-                        "or a column missing from the header?)")
+        raise table.error(line, f"{len(fields)} fields but the header (line {table.header_line}) "
+                          f"names {header_width} columns: a value without a column (a stray comma, "
+                          "or a column missing from the header?)")
     out: dict = {"line": line}
-    for q, col in columns.items():
-        text = fields[col.index].strip()
+    for q, (index, factor) in columns.items():
+        text = fields[index].strip()
         if q in ("curve", "kind"):
             out[q] = text
         elif q == "mode":
-            out[q] = _mode(text, source, line)
+            out[q] = _mode(text, table.source, line)
         else:
-            out[q] = _number(text, q, col, source, line)
+            out[q] = _number(table, line, q, text, factor)
     if "kind" in out:
-        out["kind"] = _kind(out["kind"], source, line)
+        out["kind"] = _kind(out["kind"], table.source, line)
     return out
 
 
-def _number(text, quantity, col, source, line) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise DataError(f"{source}:{line}: {quantity}: not a number: {text!r}") from None
+def _number(table: Table, line: int, quantity: str, text: str, factor: float) -> float:
+    value = table.number(line, quantity, text)
     if not math.isfinite(value):
-        raise DataError(f"{source}:{line}: {quantity}: expected a finite number, got {text!r}")
+        raise table.error(line, f"{quantity}: expected a finite number, got {text!r}")
     if value < 0:
-        raise DataError(f"{source}:{line}: {quantity}: must not be negative, got {text}")
+        raise table.error(line, f"{quantity}: must not be negative, got {text}")
     if quantity == "frequency" and value == 0:
-        raise DataError(f"{source}:{line}: frequency: must be positive, got {text}")
-    si = value * col.factor
-    _, unit, smallest, largest = _QUANTITIES[quantity]
+        raise table.error(line, f"frequency: must be positive, got {text}")
+    si = value * factor
+    unit, (smallest, largest) = QUANTITIES[quantity][1], _RANGE[quantity]
     if si > largest:
-        raise DataError(f"{source}:{line}: {quantity}: {text} is beyond any measurement "
-                        f"(more than {largest:g} {unit})")
+        raise table.error(line, f"{quantity}: {text} is beyond any measurement (more than {largest:g} {unit})")
     if 0 < si < smallest:
-        raise DataError(f"{source}:{line}: {quantity}: {text} is below any measurement "
-                        f"(0 or at least {smallest:g} {unit})")
+        raise table.error(line, f"{quantity}: {text} is below any measurement (0 or at least {smallest:g} {unit})")
     return si
 
 
@@ -275,7 +229,7 @@ def _kind(text, source, line) -> str:
     return _KIND_ALIASES[key]
 
 
-def _curves(table, columns, source, point) -> tuple[Curve, ...]:
+def _curves(table, source, point) -> tuple[Curve, ...]:
     groups: dict[tuple, list] = {}
     for row in table:
         key: tuple = (row.get("curve", ""), row.get("kind", ""), row.get("mode"))

@@ -9,7 +9,6 @@ exp(i k Omega t')).  A fit uses of a row (``record``, names of :data:`.candidate
 
 from __future__ import annotations
 
-import csv
 import math
 import re
 from dataclasses import dataclass
@@ -19,7 +18,7 @@ import numpy as np
 from .._textfiles import read_text
 from ..errors import DataError
 from .candidates import RECORDS
-from .data import unit_factor
+from .readers import Table, parse_table
 
 __all__ = ["HarmonicData", "read_harmonics", "parse_harmonics", "readonly"]
 
@@ -104,26 +103,21 @@ def read_harmonics(path) -> HarmonicData:
 
 def parse_harmonics(text: str, source: str = "<string>") -> HarmonicData:
     """Parse the text of a harmonics table; ``source`` names it in errors."""
-    rows = [(i, line) for i, line in enumerate(text.splitlines(), start=1)
-            if line.strip() and not line.lstrip().startswith("#")]
-    if len(rows) < 2:
-        raise DataError(f"{source}:{rows[0][0] if rows else 1}: expected a header line and data rows")
-    hline, header = rows[0]
-    names = [n.strip() for n in next(csv.reader([header]))]
-    cols = _columns(names, source, hline)
+    table = parse_table(text, source)
+    cols = _columns(table)
     H = max(k for (_, k, _) in cols if k is not None)
-    table = [_row(next(csv.reader([line])), cols, H, source, i) for i, line in rows[1:]]
-    U, f, x, a, a_se, phi, phi_se = (np.array(c) for c in zip(*table))
-    return HarmonicData(U, f, x, a, a_se, phi, phi_se, source, np.array([i for i, _ in rows[1:]]))
+    rows = [_row(table, line, fields, cols, H) for line, fields in table.rows]
+    U, f, x, a, a_se, phi, phi_se = (np.array(c) for c in zip(*rows))
+    return HarmonicData(U, f, x, a, a_se, phi, phi_se, source, np.array([line for line, _ in table.rows]))
 
 
-def _columns(names, source, line) -> dict:
+def _columns(table: Table) -> dict:
     """(what, harmonic, is_se) -> (index, factor to SI)."""
     cols: dict[tuple, tuple[int, float]] = {}
-    for i, name in enumerate(names):
-        head = name.split("_", 1)[0].lower()
-        if head in ("voltage", "frequency", "point") and "_" in name:
-            cols[(head, None, False)] = (i, _factor(name.split("_", 1)[1], head, name, source, line))
+    for i, name in enumerate(table.names):
+        head, sep, unit = name.partition("_")
+        if head.lower() in ("voltage", "frequency", "point") and sep:
+            cols[(head.lower(), None, False)] = (i, table.unit(name, unit, head.lower()))
             continue
         m = _COLUMN.match(name)
         if not m:
@@ -132,27 +126,19 @@ def _columns(names, source, line) -> dict:
         k = 0 if what == "mean" else int(k or 1)
         if what == "phase":
             if unit not in _ANGLE:
-                raise DataError(f"{source}:{line}: column {name!r}: a phase in rad or deg")
+                raise table.error(table.header_line, f"column {name!r}: a phase in rad or deg")
             factor = _ANGLE[unit]
         else:
-            factor = _factor(unit, "amplitude", name, source, line)
+            factor = table.unit(name, unit, "amplitude")
         cols[(what if what != "mean" else "amplitude", k, bool(se))] = (i, factor)
-    missing = [q for q in ("voltage", "frequency", "point") if (q, None, False) not in cols]
-    if missing or ("amplitude", 1, False) not in cols:
-        need = [f"{q}_UNIT" for q in missing] + ([] if ("amplitude", 1, False) in cols else ["amplitude_UNIT"])
-        raise DataError(f"{source}:{line}: missing column(s) {', '.join(need)} of a harmonics table "
-                        "(written by 'piezobeam harmonics')")
+    missing = [q for q in ("voltage", "frequency", "point", "amplitude")
+               if (q, None if q != "amplitude" else 1, False) not in cols]
+    if missing:
+        raise table.missing(missing, " of a harmonics table (written by 'piezobeam harmonics')")
     return cols
 
 
-def _factor(unit, quantity, name, source, line) -> float:
-    try:
-        return unit_factor(unit, quantity)
-    except Exception as err:  # PiezobeamError with the unit's problem
-        raise DataError(f"{source}:{line}: column {name!r}: {err}") from None
-
-
-def _row(fields, cols, H, source, line):
+def _row(table: Table, line: int, fields: list[str], cols: dict, H: int):
     def value(key, default=math.nan):
         if key not in cols:
             return default
@@ -160,21 +146,18 @@ def _row(fields, cols, H, source, line):
         text = fields[i].strip() if i < len(fields) else ""
         if text == "":
             return math.nan
-        try:
-            v = float(text)
-        except ValueError:
-            raise DataError(f"{source}:{line}: {key[0]}: not a number: {text!r}") from None
+        v = table.number(line, key[0], text)
         if math.isinf(v) or (v < 0 and (key[2] or key[0] in ("voltage", "frequency"))):
-            raise DataError(f"{source}:{line}: {key[0]}{'' if key[1] is None else key[1]}"
-                            f"{' standard error' if key[2] else ''}: invalid value {text}")
+            raise table.error(line, f"{key[0]}{'' if key[1] is None else key[1]}"
+                              f"{' standard error' if key[2] else ''}: invalid value {text}")
         return v * factor
 
     U, f, x = (value((q, None, False)) for q in ("voltage", "frequency", "point"))
     if not (math.isfinite(U) and math.isfinite(f) and f > 0 and math.isfinite(x)):
-        raise DataError(f"{source}:{line}: voltage, frequency (> 0) and point are needed in every row")
+        raise table.error(line, "voltage, frequency (> 0) and point are needed in every row")
     a = [value(("amplitude", k, False)) for k in range(H + 1)]
     if any(v < 0 for v in a[1:]):
-        raise DataError(f"{source}:{line}: amplitude{1 + [v < 0 for v in a[1:]].index(True)}: must not be negative")
+        raise table.error(line, f"amplitude{1 + [v < 0 for v in a[1:]].index(True)}: must not be negative")
     sa = [value(("amplitude", k, True)) for k in range(H + 1)]
     p = [math.nan] + [value(("phase", k, False)) for k in range(1, H + 1)]
     sp = [math.nan] + [value(("phase", k, True)) for k in range(1, H + 1)]
