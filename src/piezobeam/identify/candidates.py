@@ -12,8 +12,9 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..errors import PiezobeamError
+from ..errors import DataError, PiezobeamError
 from ..system import PiezoBeam
+from .readers import check_keys, read_toml, tables
 
 __all__ = ["Candidate", "RECORDS", "layout", "default_candidates", "read_candidates"]
 
@@ -130,64 +131,36 @@ def default_candidates(system: PiezoBeam, mode: int = 1) -> tuple[Candidate, ...
     return tuple(out)
 
 
-_CANDIDATE_KEYS = {"name": str, "shift_mm": float, "one_sided": bool, "mode": int, "point_mm": float,
-                   "voltages_V": list, "frequency_ratios": list, "frequencies_Hz": list, "record": list}
+#: Key of a ``[[candidate]]`` table -> what it holds (:data:`.readers.TYPES`).
+CANDIDATE_KEYS = {"name": "a string", "shift_mm": "a number", "one_sided": "true or false", "mode": "an integer",
+                  "point_mm": "a number", "voltages_V": "a list of numbers", "frequency_ratios": "a list of numbers",
+                  "frequencies_Hz": "a list of numbers", "record": "a list of names"}
 
 
 def read_candidates(path) -> tuple[Candidate, ...]:
     """Candidates from a TOML file: ``[defaults]`` and one ``[[candidate]]`` table each, with the
     keys ``name`` (required), ``shift_mm``, ``one_sided``, ``mode``, ``point_mm``, ``voltages_V``,
-    ``frequency_ratios`` or ``frequencies_Hz``, ``record``; PiezobeamError ``FILE:
+    ``frequency_ratios`` or ``frequencies_Hz``, ``record``; DataError ``FILE:
     candidate[i].KEY: ...``.
     """
-    import tomllib
-    from pathlib import Path
-
-    path = Path(path)
-    try:
-        doc = tomllib.loads(path.read_text(encoding="utf-8"))
-    except OSError as err:
-        raise PiezobeamError(f"{path}: cannot read: {err.strerror or err}") from None
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as err:
-        raise PiezobeamError(f"{path}: not a TOML file: {err}") from None
-    unknown = set(doc) - {"defaults", "candidate"}
-    if unknown:
-        raise PiezobeamError(f"{path}: unknown table {', '.join(sorted(unknown))} "
-                             "(expected [defaults], [[candidate]])")
+    doc = read_toml(path, {"defaults": "[defaults]", "candidate": "[[candidate]]"})
     defaults = doc.get("defaults", {})
-    tables = doc.get("candidate", [])
-    if not isinstance(tables, list) or not tables:
-        raise PiezobeamError(f"{path}: no [[candidate]] tables")
-    return tuple(_candidate(path, i, {**defaults, **t}) for i, t in enumerate(tables))
+    return tuple(_candidate(f"{path}: candidate[{i}]", {**defaults, **t})
+                 for i, t in enumerate(tables(path, doc, "candidate")))
 
 
-def _candidate(path, i, table) -> Candidate:
-    where = f"{path}: candidate[{i}]"
-    for key, value in table.items():
-        kind = _CANDIDATE_KEYS.get(key)
-        if kind is None:
-            raise PiezobeamError(f"{where}.{key}: unknown key; expected {', '.join(_CANDIDATE_KEYS)}")
-        ok = (isinstance(value, kind) and not (kind in (int, float) and isinstance(value, bool))
-              or (kind is float and isinstance(value, int) and not isinstance(value, bool)))
-        if not ok:
-            raise PiezobeamError(f"{where}.{key}: expected {kind.__name__}, got {value!r}")
-        if kind is list and key != "record" and not all(
-                isinstance(v, (int, float)) and not isinstance(v, bool) for v in value):
-            raise PiezobeamError(f"{where}.{key}: expected a list of numbers, got {value!r}")
-    if "name" not in table:
-        raise PiezobeamError(f"{where}.name: missing")
+def _candidate(where: str, table: dict) -> Candidate:
+    check_keys(where, table, CANDIDATE_KEYS, required=("name",))
     kw = {"name": table["name"], "shift": table.get("shift_mm", 0.0) * 1e-3,
           "one_sided": table.get("one_sided", False), "mode": table.get("mode", 1),
           "point": None if "point_mm" not in table else table["point_mm"] * 1e-3}
-    if "voltages_V" in table:
-        kw["voltages"] = tuple(float(v) for v in table["voltages_V"])
-    if "frequency_ratios" in table:
-        kw["frequency_ratios"] = tuple(float(v) for v in table["frequency_ratios"])
-    if "frequencies_Hz" in table:
-        kw["frequencies_hz"] = tuple(float(v) for v in table["frequencies_Hz"])
+    for key, field in (("voltages_V", "voltages"), ("frequency_ratios", "frequency_ratios"),
+                       ("frequencies_Hz", "frequencies_hz")):
+        if key in table:
+            kw[field] = tuple(float(v) for v in table[key])
     if "record" in table:
         kw["record"] = tuple(str(r) for r in table["record"])
     try:
         return Candidate(**kw)
     except PiezobeamError as err:
-        raise PiezobeamError(f"{where}: {err}") from None
+        raise DataError(f"{where}: {err}") from None

@@ -33,26 +33,32 @@ Every problem is one line naming the file, the experiment and the key.
 
 from __future__ import annotations
 
-import tomllib
 from pathlib import Path
 from typing import Any
 
-from .._textfiles import read_text
 from ..errors import DataError, PiezobeamError
 from ..system import PiezoBeam
 from .candidates import Candidate, layout
 from .experiments import Experiment
 from .observations import read_harmonics
+from .readers import check_keys, read_toml, tables
 from .sweeps import SweepObservation
 
 __all__ = ["read_manifest"]
 
-_EXPERIMENT_KEYS = {"name", "data", "system", "one_sided", "shift_mm", "model", "modes", "harmonics", "record",
-                    "material", "sweep"}
+#: Key of an ``[[experiment]]``, its ``[[experiment.sweep]]`` and of ``[fit]`` -> what it
+#: holds (:data:`.readers.TYPES`).
+EXPERIMENT_KEYS = {"name": "a string", "data": "a string", "system": "a string", "one_sided": "true or false",
+                   "shift_mm": "a number", "model": "a string", "modes": "an integer or a list of integers",
+                   "harmonics": "an integer", "record": "a list of names", "material": "a string",
+                   "sweep": "a list of tables"}
+SWEEP_KEYS = {"voltage_V": "a number", "band_Hz": "[lowest, highest]", "point_mm": "a number",
+              "jump_up_Hz": "[value, standard error]", "jump_down_Hz": "[value, standard error]",
+              "peak_Hz": "[value, standard error]", "peak_mm": "[value, standard error]"}
+FIT_KEYS = {"shared": "a list of names", "separate": "a list of names", "calibrate_frequency": "true or false"}
 # sweep key -> (SweepObservation field, factor to SI)
-_SWEEP_KEYS = {"jump_up_Hz": ("jump_up_hz", 1.0), "jump_down_Hz": ("jump_down_hz", 1.0),
-               "peak_Hz": ("peak_hz", 1.0), "peak_mm": ("peak_m", 1e-3)}
-_FIT_KEYS = {"shared", "separate", "calibrate_frequency"}
+_FEATURES = {"jump_up_Hz": ("jump_up_hz", 1.0), "jump_down_Hz": ("jump_down_hz", 1.0),
+             "peak_Hz": ("peak_hz", 1.0), "peak_mm": ("peak_m", 1e-3)}
 
 
 def read_manifest(path, convention: str | None = None, system=None) -> tuple[tuple, dict]:
@@ -62,35 +68,20 @@ def read_manifest(path, convention: str | None = None, system=None) -> tuple[tup
     naming the file, experiment and key (``manifest.toml: experiment[1].modes: ...``).
     """
     path = Path(path)
-    try:
-        doc = tomllib.loads(read_text(path))
-    except tomllib.TOMLDecodeError as err:
-        raise DataError(f"{path}: {err}") from None
-    unknown = set(doc) - {"fit", "experiment"}
-    if unknown:
-        raise DataError(f"{path}: unknown section(s) {', '.join(sorted(unknown))}; expected [fit], [[experiment]]")
-    options = dict(doc.get("fit", {}))
-    bad = set(options) - _FIT_KEYS
-    if bad:
-        raise DataError(f"{path}: fit: unknown key(s) {', '.join(sorted(bad))}; "
-                        f"expected {', '.join(sorted(_FIT_KEYS))}")
-    tables = doc.get("experiment", [])
-    if not isinstance(tables, list) or not tables:
-        raise DataError(f"{path}: no [[experiment]] tables")
-    return tuple(_experiment(path, i, t, convention, system) for i, t in enumerate(tables)), options
+    doc = read_toml(path, {"fit": "[fit]", "experiment": "[[experiment]]"})
+    options = dict(check_keys(f"{path}: fit", doc.get("fit", {}), FIT_KEYS))
+    return tuple(_experiment(path, i, t, convention, system)
+                 for i, t in enumerate(tables(path, doc, "experiment"))), options
 
 
 def _experiment(path: Path, i: int, table: dict[str, Any], convention, default) -> Experiment:
     where = f"{path}: experiment[{i}]"
-    bad = set(table) - _EXPERIMENT_KEYS
-    if bad:
-        raise DataError(f"{where}: unknown key(s) {', '.join(sorted(bad))}; "
-                        f"expected {', '.join(sorted(_EXPERIMENT_KEYS))}")
+    check_keys(where, table, EXPERIMENT_KEYS)
     if "data" not in table and not table.get("sweep"):
         raise DataError(f"{where}: data: a harmonics table (CSV) is needed (or sweeps)")
     from ..system import default_system, load
 
-    name = str(table.get("name", f"experiment{i + 1}"))
+    name = table.get("name", f"experiment{i + 1}")
     try:
         system = (load(path.parent / table["system"]) if "system" in table else
                   default if default is not None else default_system())
@@ -98,14 +89,14 @@ def _experiment(path: Path, i: int, table: dict[str, Any], convention, default) 
             raise DataError(f"{where}: system: a piezo-beam system file is needed, got a {type(system).__name__}")
         if convention is not None:
             system = system.with_convention(convention)
-        shift = _number(table.get("shift_mm", 0.0), where, "shift_mm") * 1e-3
-        system = layout(system, Candidate(name, shift=shift, one_sided=bool(table.get("one_sided", False))))
+        shift = table.get("shift_mm", 0.0) * 1e-3
+        system = layout(system, Candidate(name, shift=shift, one_sided=table.get("one_sided", False)))
         modes = table.get("modes", 1)
         record = table.get("record")
         data = read_harmonics(path.parent / table["data"]) if "data" in table else None
         point = float(data.point[0]) if data is not None else system.measurement_point
         sweeps = tuple(_sweep(f"{where}.sweep[{j}]", t, point) for j, t in enumerate(table.get("sweep", [])))
-        return Experiment(name, system, data, model=str(table.get("model", "ritz")),
+        return Experiment(name, system, data, model=table.get("model", "ritz"),
                           modes=modes if isinstance(modes, int) else tuple(modes), harmonics=table.get("harmonics", 3),
                           record=None if record is None else tuple(str(r) for r in record),
                           material=table.get("material"), sweeps=sweeps)
@@ -116,35 +107,13 @@ def _experiment(path: Path, i: int, table: dict[str, Any], convention, default) 
 
 
 def _sweep(where, table, point) -> SweepObservation:
-    if not isinstance(table, dict):
-        raise DataError(f"{where}: expected a table")
-    bad = set(table) - set(_SWEEP_KEYS) - {"voltage_V", "band_Hz", "point_mm"}
-    if bad:
-        raise DataError(f"{where}: unknown key(s) {', '.join(sorted(bad))}")
-    for key in ("voltage_V", "band_Hz"):
-        if key not in table:
-            raise DataError(f"{where}: {key} is needed")
-    band = table["band_Hz"]
-    if not (isinstance(band, list) and len(band) == 2):
-        raise DataError(f"{where}: band_Hz: expected [lowest, highest]")
-    point = _number(table["point_mm"], where, "point_mm") * 1e-3 if "point_mm" in table else point
+    check_keys(where, table, SWEEP_KEYS, required=("voltage_V", "band_Hz"))
+    point = table["point_mm"] * 1e-3 if "point_mm" in table else point
     if point is None:
-        raise DataError(f"{where}: point_mm: the measurement point is needed (no table, no system point)")
-    given = {}
-    for key, (name, factor) in _SWEEP_KEYS.items():
-        if key in table:
-            pair = table[key]
-            if not (isinstance(pair, list) and len(pair) == 2):
-                raise DataError(f"{where}: {key}: expected [value, standard error]")
-            given[name] = tuple(_number(v, where, key) * factor for v in pair)
+        raise DataError(f"{where}.point_mm: the measurement point is needed (no table, no system point)")
+    given = {name: tuple(float(v) * factor for v in table[key])
+             for key, (name, factor) in _FEATURES.items() if key in table}
     try:
-        return SweepObservation(_number(table["voltage_V"], where, "voltage_V"),
-                                tuple(_number(v, where, "band_Hz") for v in band), point, **given)
+        return SweepObservation(float(table["voltage_V"]), tuple(float(v) for v in table["band_Hz"]), point, **given)
     except PiezobeamError as err:
         raise DataError(f"{where}: {err}") from None
-
-
-def _number(value, where, key) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise DataError(f"{where}: {key}: expected a number, got {value!r}")
-    return float(value)
