@@ -182,11 +182,11 @@ def _row(table: Table, line: int, fields: list[str], columns) -> dict:
         if q in ("curve", "kind"):
             out[q] = text
         elif q == "mode":
-            out[q] = _mode(text, table.source, line)
+            out[q] = _mode(table, line, text)
         else:
             out[q] = _number(table, line, q, text, factor)
     if "kind" in out:
-        out["kind"] = _kind(out["kind"], table.source, line)
+        out["kind"] = _kind(table, line, out["kind"])
     return out
 
 
@@ -207,25 +207,24 @@ def _number(table: Table, line: int, quantity: str, text: str, factor: float) ->
     return si
 
 
-def _mode(text, source, line) -> int | None:
+def _mode(table: Table, line: int, text: str) -> int | None:
     if text == "":
         return None
     try:
         mode = int(text)
     except ValueError:
-        raise DataError(f"{source}:{line}: mode: expected a positive integer, got {text!r}") from None
+        raise table.error(line, f"mode: expected a positive integer, got {text!r}") from None
     if mode < 1:
-        raise DataError(f"{source}:{line}: mode: expected a positive integer (1 = first mode), got {text}")
+        raise table.error(line, f"mode: expected a positive integer (1 = first mode), got {text}")
     return mode
 
 
-def _kind(text, source, line) -> str:
+def _kind(table: Table, line: int, text: str) -> str:
     key = text.strip().lower().replace("-", "_").replace(" ", "_")
     if key == "":
         return ""
     if key not in _KIND_ALIASES:
-        raise DataError(f"{source}:{line}: kind: unknown curve kind {text!r}; "
-                        f"expected one of {', '.join(KINDS)}")
+        raise table.error(line, f"kind: unknown curve kind {text!r}; expected one of {', '.join(KINDS)}")
     return _KIND_ALIASES[key]
 
 

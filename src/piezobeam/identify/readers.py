@@ -1,12 +1,7 @@
-"""The file readers of identification: CSV tables with units in the header, TOML with checked keys.
-
-:func:`parse_table` splits a CSV text into its header and data rows (``#`` lines are
-comments) and keeps the line of each row; :class:`Table` reads the unit of a column and a
-number of a row, every error a :class:`~piezobeam.errors.DataError` ``FILE:LINE: FIELD: ...``.
-The measurement files (:mod:`.data`) and the harmonics tables (:mod:`.observations`) are read
-with it.  :func:`read_toml` and :func:`check_keys` read the candidates (:mod:`.candidates`)
-and the manifests (:mod:`.manifest`): an unknown, missing or mistyped key is one DataError
-``FILE: TABLE[i].KEY: ...``.
+"""The file readers of identification: CSV tables with units in the header (measurement
+files, :mod:`.data`; harmonics tables, :mod:`.observations`) and TOML with checked keys
+(candidates, :mod:`.candidates`; manifests, :mod:`.manifest`).  Every error is one
+:class:`~piezobeam.errors.DataError` ``FILE:LINE: FIELD: ...`` or ``FILE: TABLE[i].KEY: ...``.
 """
 
 from __future__ import annotations
@@ -135,7 +130,7 @@ def _integer(v) -> bool:
 
 
 def _list(test: Callable, size: int | None = None) -> Callable:
-    return lambda v: isinstance(v, list) and (size is None or len(v) == size) and all(map(test, v))
+    return lambda v: isinstance(v, list) and size in (None, len(v)) and all(map(test, v))
 
 
 #: What a key may hold (the words of the error) -> the test of a value.
