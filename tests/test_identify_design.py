@@ -1,6 +1,7 @@
 """Experiment design: expected standard errors against a closed form, and the layout ranking."""
 
 import json
+import re
 from dataclasses import replace
 
 import numpy as np
@@ -133,6 +134,14 @@ def test_bad_candidates_are_refused(tmp_path):
         read_candidates(bad)
     r = CliRunner().invoke(cli, ["design-experiment", "--fit", "d31_1", "--candidates", str(bad)])
     assert r.exit_code == 2 and r.output.strip().count("\n") == 0 and "voltages_V" in r.output
+    for text, message in (('[[candidate]]\nname = "x"\nshift = 1\n', r"candidate\[0\]: unknown key\(s\) shift"),
+                          ('[[candidate]]\nshift_mm = 1\n', r"candidate\[0\]\.name: missing"),
+                          ('[[candidate]]\nname = "x"\nmode = 1.5\n', r"candidate\[0\]\.mode: expected an integer"),
+                          ('defaults = 1\n[[candidate]]\nname = "x"\n', r"defaults: expected a section \[defaults\]"),
+                          ('[defaults]\nmode = 2\n', r"no \[\[candidate\]\] tables")):
+        bad.write_text(text)
+        with pytest.raises(PiezobeamError, match=rf"^{re.escape(str(bad))}: {message}"):
+            read_candidates(bad)
 
 
 def test_cli_json(tmp_path):

@@ -104,6 +104,37 @@ def test_manifest_errors(tmp_path):
         fit_experiments([object()], shared=["alpha"])
 
 
+MANIFEST_SWEEP = '[[experiment]]\nname = "a"\n[[experiment.sweep]]\nvoltage_V = 100\n'
+BAD_MANIFESTS = {  # text -> what the one error line names
+    'fit = 3\n': r"m.toml: fit: expected a section \[fit\]",
+    '[fit]\ncalibrate_frequency = "false"\n' + MANIFEST_SWEEP + 'band_Hz = [15.2, 15.9]\n':
+        r"m.toml: fit.calibrate_frequency: expected true or false, got 'false'",
+    '[fit]\nshare = ["alpha"]\n': r"m.toml: fit: unknown key\(s\) share",
+    '[[experiment]]\nname = "a"\none_sided = "yes"\ndata = "x.csv"\n':
+        r"m.toml: experiment\[0\].one_sided: expected true or false",
+    MANIFEST_SWEEP: r"m.toml: experiment\[0\].sweep\[0\].band_Hz: missing",
+    MANIFEST_SWEEP + 'band_Hz = [15.2, 15.9]\npeak_mm = [13.7]\n':
+        r"m.toml: experiment\[0\].sweep\[0\].peak_mm: expected \[value, standard error\], got \[13.7\]",
+    '[experiments]\n': r"m.toml: unknown section\(s\) experiments",
+    '[fit]\n': r"m.toml: no \[\[experiment\]\] tables",
+    'x = = 1\n': r"m.toml: not valid TOML",
+}
+
+
+@pytest.mark.parametrize("text", sorted(BAD_MANIFESTS))
+def test_manifest_key_errors_name_file_table_and_key(tmp_path, text):
+    (tmp_path / "m.toml").write_text(text)
+    with pytest.raises(DataError, match=BAD_MANIFESTS[text]):
+        read_manifest(tmp_path / "m.toml")
+
+
+def test_harmonics_table_without_rows_is_refused_like_a_measurement_file():
+    for text, message in (("# only\n# comments\n", "t.csv:2: empty file"),
+                          ("voltage_V,frequency_Hz,amplitude_mm,point_mm\n", "t.csv:1: no data rows")):
+        with pytest.raises(DataError, match=message):
+            parse_harmonics(text, "t.csv")
+
+
 @pytest.mark.slow
 def test_round_trip_from_time_records_of_an_asymmetric_layout(tmp_path):
     # records: the one-sided layout (weak-field E_c^(1), d31^(1)) as the 4-mode Ritz model,
