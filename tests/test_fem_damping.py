@@ -40,7 +40,7 @@ def newton(model, omega, voltage, harmonics=3):
     x = np.zeros(balance.size)
     previous = np.inf
     for _ in range(30):
-        r, jac = balance.evaluate(x, omega, voltage)
+        r, jac = balance.evaluate(x, omega=omega, voltage=voltage)
         jac = jac.toarray() if hasattr(jac, "toarray") else jac
         dx = np.linalg.solve(jac, r)
         x = x - dx

@@ -37,10 +37,10 @@ def _balance_data(model, f1, ratios, volts, se, harmonics=3, seed=None):
     rows = []
     for r in ratios:
         w = 2 * np.pi * r * f1
-        x = bal.linear_solution(w, 1.0)
+        x = bal.linear_solution(omega=w, voltage=1.0)
         for u in np.union1d(volts, np.linspace(1.0, max(volts), 40)):
             for _ in range(30):
-                dx = _solve(bal.jacobian(x, w, u), bal.residual(x, w, u))
+                dx = _solve(bal.jacobian(x, omega=w, voltage=u), bal.residual(x, omega=w, voltage=u))
                 x = x - dx
                 if np.linalg.norm(dx) <= 1e-9 * np.linalg.norm(x):
                     break

@@ -60,16 +60,16 @@ def test_jacobians_match_central_differences(sparse, sparse_always):
     b = Balance(SparseCopy(model) if sparse else model, 3)
     rng = np.random.default_rng(3)
     x, omega, u = 0.3 * rng.normal(size=b.size), 1.3, 0.7
-    jac = b.jacobian(x, omega, u)
+    jac = b.jacobian(x, omega=omega, voltage=u)
     assert sp.issparse(jac) == sparse
     jac = jac.toarray() if sparse else jac
     h = 1e-6
-    fd = np.column_stack([(b.residual(x + h * e, omega, u) - b.residual(x - h * e, omega, u)) / (2 * h)
-                          for e in np.eye(b.size)])
+    fd = np.column_stack([(b.residual(x + h * e, omega=omega, voltage=u)
+                           - b.residual(x - h * e, omega=omega, voltage=u)) / (2 * h) for e in np.eye(b.size)])
     assert np.allclose(jac, fd, rtol=1e-7, atol=1e-8)
-    d_om = (b.residual(x, omega + h, u) - b.residual(x, omega - h, u)) / (2 * h)
-    d_u = (b.residual(x, omega, u + h) - b.residual(x, omega, u - h)) / (2 * h)
-    assert np.allclose(b.d_omega(x, omega), d_om, atol=1e-8)
+    d_om = (b.residual(x, omega=omega + h, voltage=u) - b.residual(x, omega=omega - h, voltage=u)) / (2 * h)
+    d_u = (b.residual(x, omega=omega, voltage=u + h) - b.residual(x, omega=omega, voltage=u - h)) / (2 * h)
+    assert np.allclose(b.d_omega(x, omega=omega), d_om, atol=1e-8)
     assert np.allclose(b.d_voltage(x), d_u, atol=1e-8)
 
 

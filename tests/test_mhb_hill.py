@@ -25,9 +25,9 @@ def test_linear_exponents_are_the_state_matrix_eigenvalues(omega, harmonics):
     model = PolynomialModel(M, D, K)
     b = Balance(model, harmonics)
     x = np.zeros(b.size)
-    lam = floquet_exponents(b, b.jacobian(x, omega, 0.0), omega)
-    expected = multipliers(state_matrix_eigenvalues(), omega)
-    got = multipliers(lam, omega)
+    lam = floquet_exponents(b, b.jacobian(x, omega=omega, voltage=0.0), omega=omega)
+    expected = multipliers(state_matrix_eigenvalues(), omega=omega)
+    got = multipliers(lam, omega=omega)
     assert np.allclose(np.sort(np.abs(got)), np.sort(np.abs(expected)), rtol=1e-10)
     for mu in expected:
         assert np.min(np.abs(got - mu)) < 1e-10
@@ -39,14 +39,14 @@ def test_partial_spectrum_keeps_the_least_damped_exponents():
     b = Balance(model, 5)
     rng = np.random.default_rng(4)
     x = 0.3 * rng.normal(size=b.size)
-    jac = b.jacobian(x, 1.1, 1.0)
-    full = floquet_exponents(b, jac, 1.1)
-    part = floquet_exponents(b, jac, 1.1, dense_limit=0, nearest=24)
+    jac = b.jacobian(x, omega=1.1, voltage=1.0)
+    full = floquet_exponents(b, jac, omega=1.1)
+    part = floquet_exponents(b, jac, omega=1.1, dense_limit=0, nearest=24)
     found = part[np.isfinite(part)]
     assert found.size >= 2
     assert found.real.max() == pytest.approx(full.real.max(), rel=1e-8)
     for lam in found:
-        assert np.min(np.abs(multipliers(full, 1.1) - multipliers(lam, 1.1))) < 1e-8
+        assert np.min(np.abs(multipliers(full, omega=1.1) - multipliers(lam, omega=1.1))) < 1e-8
 
 
 def two_mode_monodromy(omega, state, k2=40.0):

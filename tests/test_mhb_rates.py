@@ -90,16 +90,18 @@ class Electrostriction(_OneCoordinate):
 def _fd_checks(model, x, omega, u, damped=True):
     b = Balance(model, 5)
     h = 1e-6
-    jac = b.jacobian(x, omega, u, damped)
+    jac = b.jacobian(x, omega=omega, voltage=u, damped=damped)
     eye = np.eye(b.size)
-    fd = np.column_stack([(b.residual(x + h * e, omega, u, damped) - b.residual(x - h * e, omega, u, damped))
+    fd = np.column_stack([(b.residual(x + h * e, omega=omega, voltage=u, damped=damped)
+                           - b.residual(x - h * e, omega=omega, voltage=u, damped=damped))
                           / (2 * h) for e in eye])
-    d_om = (b.residual(x, omega + h, u, damped) - b.residual(x, omega - h, u, damped)) / (2 * h)
+    d_om = (b.residual(x, omega=omega + h, voltage=u, damped=damped)
+            - b.residual(x, omega=omega - h, voltage=u, damped=damped)) / (2 * h)
     assert np.allclose(jac, fd, atol=1e-7)
-    assert np.allclose(b.d_omega(x, omega, damped, voltage=u), d_om, atol=1e-7)
+    assert np.allclose(b.d_omega(x, omega=omega, damped=damped, voltage=u), d_om, atol=1e-7)
     if damped:
-        d_u = (b.residual(x, omega, u + h) - b.residual(x, omega, u - h)) / (2 * h)
-        assert np.allclose(b.d_voltage(x, omega, u), d_u, atol=1e-7)
+        d_u = (b.residual(x, omega=omega, voltage=u + h) - b.residual(x, omega=omega, voltage=u - h)) / (2 * h)
+        assert np.allclose(b.d_voltage(x, omega=omega, voltage=u), d_u, atol=1e-7)
 
 
 @pytest.mark.parametrize("model", [CubicDamping(), CantileverInertia(), Electrostriction()],
@@ -117,7 +119,8 @@ def test_models_without_rates_are_called_as_before():
     x = np.linspace(-0.3, 0.5, 11)
     es = Electrostriction(c=0.0)
     assert Balance(poly, 5).rates == Balance(es, 5).rates == 0
-    assert np.allclose(Balance(poly, 5).residual(x, 1.2, 0.7), Balance(es, 5).residual(x, 1.2, 0.7), atol=1e-15)
+    assert np.allclose(Balance(poly, 5).residual(x, omega=1.2, voltage=0.7),
+                       Balance(es, 5).residual(x, omega=1.2, voltage=0.7), atol=1e-15)
 
 
 def _orbit_checks(model, path, indices, voltage):
@@ -229,12 +232,12 @@ def test_hill_on_a_rate_dependent_model_matches_monodromy_at_rest():
     model = CantileverInertia()
     b = Balance(model, 4)
     x = np.zeros(b.size)
-    lam = floquet_exponents(b, b.jacobian(x, 1.3, 0.0), 1.3, x=x, voltage=0.0)
+    lam = floquet_exponents(b, b.jacobian(x, omega=1.3, voltage=0.0), omega=1.3, x=x, voltage=0.0)
     _, matrix = _rest_monodromy(model, 1.3)
-    assert np.allclose(np.sort_complex(multipliers(lam, 1.3)), np.sort_complex(np.linalg.eigvals(matrix)),
+    assert np.allclose(np.sort_complex(multipliers(lam, omega=1.3)), np.sort_complex(np.linalg.eigvals(matrix)),
                        atol=1e-9)
     with pytest.raises(ValueError, match="x="):
-        floquet_exponents(b, b.jacobian(x, 1.3, 0.0), 1.3)
+        floquet_exponents(b, b.jacobian(x, omega=1.3, voltage=0.0), omega=1.3)
 
 
 def _rest_monodromy(model, omega):

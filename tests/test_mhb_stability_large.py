@@ -26,7 +26,8 @@ def _full_verdicts(model, path, indices=None):
     for i in range(path.size) if indices is None else indices:
         omega = 2 * math.pi * path.frequency_hz[i]
         x = path.coefficients[i].ravel()
-        exps = floquet_exponents(b, b.jacobian(x, omega, path.voltage_v[i]), omega, dense_limit=10**9)
+        exps = floquet_exponents(b, b.jacobian(x, omega=omega, voltage=path.voltage_v[i]), omega=omega,
+                                 dense_limit=10**9)
         stable.append(not np.any(exps.real > GROWTH_TOLERANCE * omega))
     return np.array(stable)
 

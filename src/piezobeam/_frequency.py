@@ -37,7 +37,7 @@ def keyword_arguments(positional: int = 1) -> Callable[[F], F]:
         def checked(*args: Any, **kwargs: Any) -> Any:
             if len(args) > positional:
                 raise PiezobeamError(
-                    f"{func.__name__}: pass the frequency as omega= (rad/s) or frequency_hz= (Hz); "
+                    f"{func.__qualname__}: pass the frequency as omega= (rad/s) or frequency_hz= (Hz); "
                     f"every argument after the model is keyword-only "
                     f"(got {len(args) - positional + 1} positional arguments where 1 is allowed)")
             return func(*args, **kwargs)

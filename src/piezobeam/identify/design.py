@@ -305,7 +305,7 @@ class _Experiment:
         states, self.unstable = [], []
         grid = np.union1d(self.voltages, np.linspace(0, self.voltages.max(), 21)[1:])
         for w in self.omegas:
-            x, last = bal.linear_solution(w, grid[0]), grid[0]
+            x, last = bal.linear_solution(omega=w, voltage=grid[0]), grid[0]
             for u in grid:
                 x = self._step(bal, x, w, last, u)
                 last = u
@@ -324,7 +324,7 @@ class _Experiment:
         """Hill's method (the engine's): an exponent with Re > 1e-10 Omega."""
         from ..mhb.hill import floquet_exponents
 
-        lam = floquet_exponents(bal, bal.jacobian(x, omega, voltage), omega)
+        lam = floquet_exponents(bal, bal.jacobian(x, omega=omega, voltage=voltage), omega=omega)
         return bool(np.nanmax(lam.real) > 1e-10 * omega)
 
     def observe(self, space, x):

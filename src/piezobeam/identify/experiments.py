@@ -201,7 +201,7 @@ class _Setup:
         return None
 
     def _stepped(self, bal, omega, U, steps: int = 10):
-        x = bal.linear_solution(omega, U / steps)
+        x = bal.linear_solution(omega=omega, voltage=U / steps)
         for u in np.linspace(U / steps, U, steps)[1:]:
             x = newton(bal, x, omega, u, self.counter)
             if x is None:
@@ -216,7 +216,7 @@ def newton(bal, x, omega: float, U: float, counter: list, max_iter: int = _NEWTO
     counter[0] += 1
     last = np.inf
     for _ in range(max_iter):
-        dx = _solve(bal.jacobian(x, omega, U), bal.residual(x, omega, U))
+        dx = _solve(bal.jacobian(x, omega=omega, voltage=U), bal.residual(x, omega=omega, voltage=U))
         if dx is None or not np.all(np.isfinite(dx)):
             return None
         x = x - dx
@@ -243,7 +243,7 @@ def _solve(a, b):
 
 def _on_data(bal, d: HarmonicData, i, omega, U):
     """The linear solution with its fundamental scaled and turned onto the measured one."""
-    x = np.array(bal.linear_solution(omega, U), float)
+    x = np.array(bal.linear_solution(omega=omega, voltage=U), float)
     c = bal.output_coefficients(x)
     lin = complex(c[1], -c[2])
     if abs(lin) == 0:

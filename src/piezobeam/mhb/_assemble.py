@@ -40,14 +40,14 @@ class Observer:
         return point_tests(Gy, t_y, exps, omega)
 
     def _exponents(self, b, jac, omega, x, voltage, on_path):
-        exps, info = hill_spectrum(b, jac, omega, self.damped, x=x, voltage=voltage)
+        exps, info = hill_spectrum(b, jac, omega=omega, damped=self.damped, x=x, voltage=voltage)
         if not info.partial:
             return exps
         growing = int(np.sum(exps.real > GROWTH_TOLERANCE * omega))
         moved = growing != self._growing and self._carried.size > 0   # a carried one may have come inside
         self._growing = growing if on_path else self._growing
         if on_path and (self._det is None or info.det_sign != self._det or moved):
-            full, _ = hill_spectrum(b, jac, omega, self.damped, x=x, voltage=voltage, full=True)
+            full, _ = hill_spectrum(b, jac, omega=omega, damped=self.damped, x=x, voltage=voltage, full=True)
             self._det, self._growing = info.det_sign, growing
             self._carried = full[(full.real > GROWTH_TOLERANCE * omega) & (np.abs(full) >= omega)]
             return full

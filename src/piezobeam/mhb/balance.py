@@ -18,6 +18,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
+from .._frequency import keyword_arguments
 from ..errors import ParameterError
 from .fourier import fourier_basis, sample_count
 from .model import is_sparse_model, linear_part, model_rates
@@ -45,6 +46,9 @@ class Balance:
     The unknown vector x has size n (2H + 1); see :mod:`piezobeam.mhb.fourier` for its layout.
     Matrices are scipy.sparse (CSC) when the model's are sparse and the balance has more than
     :data:`DENSE_SIZE` unknowns, dense ndarrays otherwise.
+    Every method that depends on the frequency takes it keyword-only as ``omega=`` (rad/s),
+    with ``voltage=`` (V) and ``damped=``; a positional frequency raises
+    :class:`~piezobeam.errors.PiezobeamError`.
     ``damped=False`` (backbones) drops D and replaces ``force`` by the model's
     ``conservative_force`` when it has one.
     """
@@ -87,12 +91,14 @@ class Balance:
         """q at the N sample phases, shape (N, n)."""
         return self.basis.synthesis @ self.coefficients(x)
 
-    def linear_operator(self, omega, damped=True):
+    @keyword_arguments()
+    def linear_operator(self, *, omega, damped=True):
         """K + Omega D nabla + Omega^2 M nabla^2 on the coefficients, shape (size, size)."""
         op = self._stiff + omega**2 * self._inert
         return op + omega * self._damp if damped else op
 
-    def rate_samples(self, x, omega):
+    @keyword_arguments(positional=2)
+    def rate_samples(self, x, *, omega):
         """(v, a) at the sample phases, each (N, n) in physical time (a is None when rates < 2)."""
         if not self.rates:
             return None, None
@@ -100,28 +106,31 @@ class Balance:
         v = omega * (self._synth_rate[0] @ X)
         return v, (omega**2 * (self._synth_rate[1] @ X) if self.rates >= 2 else None)
 
-    def force(self, x, omega, voltage, damped=True):
+    @keyword_arguments(positional=2)
+    def force(self, x, *, omega, voltage, damped=True):
         """The model's force (``conservative_force`` when not ``damped``) at the samples, (N, n)."""
         q = self.samples(x)
         u = voltage * self.basis.cos_tau
         if not self.rates:
             return self.model.force(q, u)
-        v, a = self.rate_samples(x, omega)
+        v, a = self.rate_samples(x, omega=omega)
         f = self.model.force if damped else getattr(self.model, "conservative_force", self.model.force)
         return f(q, u, v, a)
 
-    def residual(self, x, omega, voltage, damped=True):
+    @keyword_arguments(positional=2)
+    def residual(self, x, *, omega, voltage, damped=True):
         """R(x) at (Omega in rad/s, U in V), shape (size,)."""
-        f = self.basis.analysis @ self.force(x, omega, voltage, damped)
-        return self.linear_operator(omega, damped) @ x + f.ravel()
+        f = self.basis.analysis @ self.force(x, omega=omega, voltage=voltage, damped=damped)
+        return self.linear_operator(omega=omega, damped=damped) @ x + f.ravel()
 
-    def force_jacobians(self, x, omega, voltage, damped=True):
+    @keyword_arguments(positional=2)
+    def force_jacobians(self, x, *, omega, voltage, damped=True):
         """(df/dq, df/dv, df/da) on the pattern at the samples, each (N, nnz) or None."""
         q = self.samples(x)
         u = voltage * self.basis.cos_tau
         if not self.rates:
             return self.model.force_jacobian(q, u), None, None
-        v, a = self.rate_samples(x, omega)
+        v, a = self.rate_samples(x, omega=omega)
         if damped or not hasattr(self.model, "conservative_force"):
             jq = self.model.force_jacobian(q, u, v, a)
             jv, ja = self.model.force_rate_jacobian(q, u, v, a)
@@ -141,17 +150,19 @@ class Balance:
         out[self._jrow, self._jcol] = blocks.ravel()
         return out
 
-    def jacobian(self, x, omega, voltage, damped=True):
+    @keyword_arguments(positional=2)
+    def jacobian(self, x, *, omega, voltage, damped=True):
         """dR/dx, shape (size, size), CSC when the model is sparse."""
-        jq, jv, ja = self.force_jacobians(x, omega, voltage, damped)
+        jq, jv, ja = self.force_jacobians(x, omega=omega, voltage=voltage, damped=damped)
         blocks = self.toeplitz_blocks(jq)
         if jv is not None:
             blocks = blocks + omega * self.toeplitz_blocks(jv, self._synth_rate[0])
         if ja is not None:
             blocks = blocks + omega**2 * self.toeplitz_blocks(ja, self._synth_rate[1])
-        return self._with_linear(self.linear_operator(omega, damped), blocks)
+        return self._with_linear(self.linear_operator(omega=omega, damped=damped), blocks)
 
-    def evaluate(self, x, omega, voltage, damped=True):
+    @keyword_arguments(positional=2)
+    def evaluate(self, x, *, omega, voltage, damped=True):
         """(R(x), dR/dx) together: one synthesis and one linear operator.
 
         Uses the model's optional ``force_and_jacobian(q, u) -> (force, force_jacobian)`` when
@@ -159,9 +170,10 @@ class Balance:
         """
         both = getattr(self.model, "force_and_jacobian", None)
         if self.rates or both is None:
-            return self.residual(x, omega, voltage, damped), self.jacobian(x, omega, voltage, damped)
+            return (self.residual(x, omega=omega, voltage=voltage, damped=damped),
+                    self.jacobian(x, omega=omega, voltage=voltage, damped=damped))
         f, jq = both(self.basis.synthesis @ self.coefficients(x), voltage * self.basis.cos_tau)
-        lin = self.linear_operator(omega, damped)
+        lin = self.linear_operator(omega=omega, damped=damped)
         residual = lin @ x + (self.basis.analysis @ f).ravel()
         return residual, self._with_linear(lin, self.toeplitz_blocks(jq))
 
@@ -177,20 +189,22 @@ class Balance:
         """sum over pattern entries e of values[:, e] w[:, cols[e]] into rows[e], shape (N, n)."""
         return np.asarray(self._row_sum.T @ (values * w[:, self._cols]).T).T
 
-    def d_omega(self, x, omega, damped=True, voltage=0.0):
+    @keyword_arguments(positional=2)
+    def d_omega(self, x, *, omega, voltage=0.0, damped=True):
         """dR/dOmega, shape (size,); ``voltage`` matters only for models with rate terms."""
         op = 2 * omega * self._inert
         out = (op + self._damp if damped else op) @ x
         if not self.rates:
             return out
-        _, jv, ja = self.force_jacobians(x, omega, voltage, damped)
+        _, jv, ja = self.force_jacobians(x, omega=omega, voltage=voltage, damped=damped)
         X = self.coefficients(x)
         df = self._apply(jv, self._synth_rate[0] @ X)
         if ja is not None:
             df = df + 2 * omega * self._apply(ja, self._synth_rate[1] @ X)
         return out + (self.basis.analysis @ df).ravel()
 
-    def d_voltage(self, x, omega=None, voltage=None):
+    @keyword_arguments(positional=2)
+    def d_voltage(self, x, *, omega=None, voltage=None):
         """dR/dU, shape (size,).
 
         From the model's ``force_voltage`` at (Omega, U) when it has one, else from ``force``
@@ -198,7 +212,7 @@ class Balance:
         """
         q = self.samples(x)
         cos = self.basis.cos_tau
-        rate_args = self.rate_samples(x, omega) if self.rates else ()
+        rate_args = self.rate_samples(x, omega=omega) if self.rates else ()
         if hasattr(self.model, "force_voltage"):
             if voltage is None:
                 raise ParameterError("voltage", "d_voltage: this model's force is not affine in u; pass voltage=")
@@ -212,10 +226,12 @@ class Balance:
         x = np.asarray(x)
         return x.reshape(x.shape[:-1] + (self.basis.size, self.n)) @ self.model.output
 
-    def linear_solution(self, omega, voltage):
+    @keyword_arguments()
+    def linear_solution(self, *, omega, voltage):
         """The response linearised about q = 0: one Newton step from x = 0."""
         zero = np.zeros(self.size)
-        return zero - _solve(self.jacobian(zero, omega, voltage), self.residual(zero, omega, voltage))
+        return zero - _solve(self.jacobian(zero, omega=omega, voltage=voltage),
+                             self.residual(zero, omega=omega, voltage=voltage))
 
 
 def _conservative_jacobians(balance, q, u, v, a):

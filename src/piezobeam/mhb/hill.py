@@ -31,6 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
+from .._frequency import keyword_arguments
 from ..errors import ParameterError
 
 __all__ = ["floquet_exponents", "hill_spectrum", "HillInfo", "multipliers", "GROWTH_TOLERANCE"]
@@ -89,7 +90,7 @@ def _operators(balance, omega, damped, state=None):
     d2 = balance._mass_blocks
     if balance.rates:
         x, voltage = state
-        _, jv, ja = balance.force_jacobians(x, omega, voltage, damped)
+        _, jv, ja = balance.force_jacobians(x, omega=omega, voltage=voltage, damped=damped)
         blocks = balance.toeplitz_blocks(jv)
         if ja is not None:
             d2 = d2 + balance.pattern_matrix(balance.toeplitz_blocks(ja))
@@ -180,7 +181,8 @@ def _positive_real(values):
     return int(np.count_nonzero((values.imag == 0) & (values.real > 0)))
 
 
-def floquet_exponents(balance, jacobian, omega, damped=True, *, x=None, voltage=0.0, dense_limit=None,
+@keyword_arguments(positional=2)
+def floquet_exponents(balance, jacobian, *, omega, damped=True, x=None, voltage=0.0, dense_limit=None,
                       nearest=NEAREST):
     """The Floquet exponents (rad/s) of the state whose balance Jacobian is ``jacobian``.
 
@@ -190,7 +192,7 @@ def floquet_exponents(balance, jacobian, omega, damped=True, *, x=None, voltage=
     jacobian : ndarray or sparse, shape (size, size)
         dR/dx at the state.
     omega : float
-        Omega, rad/s.
+        Omega, rad/s (keyword-only, like every argument after ``jacobian``).
     damped : bool
         Include the model's damping (False for the free, undamped problem).
     x : ndarray, shape (size,), optional
@@ -216,7 +218,7 @@ def floquet_exponents(balance, jacobian, omega, damped=True, *, x=None, voltage=
     ndarray of complex, shape (2n,)
         Sorted by descending real part; NaN-padded when only part of the spectrum was computed.
     """
-    return hill_spectrum(balance, jacobian, omega, damped, x=x, voltage=voltage, dense_limit=dense_limit,
+    return hill_spectrum(balance, jacobian, omega=omega, damped=damped, x=x, voltage=voltage, dense_limit=dense_limit,
                          nearest=nearest)[0]
 
 
@@ -237,7 +239,8 @@ class HillInfo:
     det_sign: float
 
 
-def hill_spectrum(balance, jacobian, omega, damped=True, *, x=None, voltage=0.0, dense_limit=None,
+@keyword_arguments(positional=2)
+def hill_spectrum(balance, jacobian, *, omega, damped=True, x=None, voltage=0.0, dense_limit=None,
                   nearest=NEAREST, full=False):
     """(exponents, :class:`HillInfo`): :func:`floquet_exponents` and how they were found.
 
@@ -280,6 +283,7 @@ def hill_spectrum(balance, jacobian, omega, damped=True, *, x=None, voltage=0.0,
     return exps, HillInfo(partial=partial is not None, det_sign=float(det_j))
 
 
-def multipliers(exponents, omega):
+@keyword_arguments()
+def multipliers(exponents, *, omega):
     """Floquet multipliers exp(lambda T), T = 2 pi / Omega."""
     return np.exp(np.asarray(exponents) * 2 * np.pi / omega)

@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike
 
+from .._frequency import keyword_arguments
 from ..errors import PiezobeamError
 from ._assemble import Observer, assemble
 from .balance import Balance
@@ -56,10 +57,11 @@ def _settings(settings, step, max_steps, tolerance):
 
 def _homotopy_start(balance, omega, voltage, settings):
     """The state at (omega, voltage) continued in voltage from rest, or None."""
-    x_end = balance.linear_solution(omega, voltage)
+    x_end = balance.linear_solution(omega=omega, voltage=voltage)
     problem = VoltageProblem(balance, omega=omega, bounds=(0.0, voltage), x_scale=float(np.linalg.norm(x_end)),
                              parameter_scale=voltage)
-    tr = trace(problem, np.append(balance.linear_solution(omega, 0.0), 0.0), start_value=0.0, settings=settings)
+    rest = balance.linear_solution(omega=omega, voltage=0.0)
+    tr = trace(problem, np.append(rest, 0.0), start_value=0.0, settings=settings)
     return tr.points[-1][:-1] if tr.ending is Ending.COMPLETED else None
 
 
@@ -77,6 +79,7 @@ def _forced(problem, start, direction, guess, *, parameter, stability, settings,
                     share_tolerance=share_tolerance, stability=stability, locate_bifurcations=bifurcations)
 
 
+@keyword_arguments()
 def frequency_response(model: SteadyModel, *, voltage: float, band_hz: ArrayLike, harmonics: int | str = 5,
                        stability: bool = True, bifurcations: bool = True, reverse: bool = False,
                        amplitude_max_m: float | None = None, share_tolerance: float = 1e-3,
@@ -139,7 +142,7 @@ def frequency_response(model: SteadyModel, *, voltage: float, band_hz: ArrayLike
         b = Balance(model, H)
         w_lo, w_hi = 2 * math.pi * lo, 2 * math.pi * hi
         start, direction = (w_hi, -1) if reverse else (w_lo, +1)
-        x0 = b.linear_solution(start, voltage)
+        x0 = b.linear_solution(omega=start, voltage=voltage)
         problem = FrequencyProblem(b, voltage=voltage, bounds=(w_lo, w_hi),
                                    x_scale=float(np.linalg.norm(x0)), parameter_scale=w_hi - w_lo,
                                    amplitude_limit=amplitude_max_m)
@@ -151,6 +154,7 @@ def frequency_response(model: SteadyModel, *, voltage: float, band_hz: ArrayLike
     return with_harmonics(run, harmonics, max_harmonics)
 
 
+@keyword_arguments()
 def voltage_response(model: SteadyModel, *, frequency_hz: float, voltage_max: float, harmonics: int | str = 5,
                      voltage_min: float = 0.0, stability: bool = True, bifurcations: bool = True,
                      amplitude_max_m: float | None = None, share_tolerance: float = 1e-3,
@@ -186,16 +190,17 @@ def voltage_response(model: SteadyModel, *, frequency_hz: float, voltage_max: fl
 
     def run(H):
         b = Balance(model, H)
-        x_end = b.linear_solution(omega, u_hi)
+        x_end = b.linear_solution(omega=omega, voltage=u_hi)
         problem = VoltageProblem(b, omega=omega, bounds=(u_lo, u_hi), x_scale=float(np.linalg.norm(x_end)),
                                  parameter_scale=u_hi - u_lo, amplitude_limit=amplitude_max_m)
-        x0 = b.linear_solution(omega, u_lo)
+        x0 = b.linear_solution(omega=omega, voltage=u_lo)
         return _forced(problem, u_lo, +1, np.append(x0, u_lo), parameter="voltage", stability=stability,
                        settings=settings, share_tolerance=share_tolerance, bifurcations=bifurcations)
 
     return with_harmonics(run, harmonics, max_harmonics)
 
 
+@keyword_arguments(positional=2)
 def refine_state(balance: Balance, x: ArrayLike, *, omega: float, voltage: float, stability: bool = False,
                  tolerance: float = 1e-10, max_iterations: int = 20):
     """Newton on the balance at fixed (Omega, U) from ``x``: the steady state nearby.
@@ -229,7 +234,7 @@ def refine_state(balance: Balance, x: ArrayLike, *, omega: float, voltage: float
     scale = max(float(np.max(np.abs(x))), 1e-300)
     prev = math.inf
     for _ in range(int(max_iterations)):
-        R, J = balance.evaluate(x, omega, voltage)
+        R, J = balance.evaluate(x, omega=omega, voltage=voltage)
         try:
             dx = factor(J).solve(-R)
         except np.linalg.LinAlgError:
@@ -241,7 +246,7 @@ def refine_state(balance: Balance, x: ArrayLike, *, omega: float, voltage: float
         if size < tolerance or (size < 1e3 * tolerance and size > 0.25 * prev):
             if not stability:
                 return x, None
-            J = balance.jacobian(x, omega, voltage)
-            return x, floquet_exponents(balance, J, omega, x=x, voltage=voltage)
+            J = balance.jacobian(x, omega=omega, voltage=voltage)
+            return x, floquet_exponents(balance, J, omega=omega, x=x, voltage=voltage)
         prev = size
     return None

@@ -28,6 +28,7 @@ import scipy.sparse as sp
 from scipy.integrate import solve_ivp
 from scipy.sparse.linalg import splu
 
+from .._frequency import keyword_arguments
 from ..errors import PiezobeamError
 from ..results import ResultMixin, Status, json_value, new_axes
 from .model import is_sparse_model, linear_part, model_rates
@@ -164,6 +165,7 @@ def _integrate(dyn, y0, t_span, t_eval, variational, rtol, atol, method):
     return solve_ivp(rhs, t_span, y0, method=method, t_eval=t_eval, rtol=rtol, atol=atol)
 
 
+@keyword_arguments()
 def orbit_start(coefficients: ArrayLike, *, omega: float) -> np.ndarray:
     """(q(0), q'(0)), shape (2n,), of the periodic state with harmonic coefficients (2H+1, n) at Omega (rad/s)."""
     c = np.asarray(coefficients, dtype=float)
@@ -260,6 +262,7 @@ def _last_period_coefficients(q, samples, harmonics):
     return c
 
 
+@keyword_arguments()
 def simulate(model: SteadyModel, *, frequency_hz: float, voltage: float, periods: int,
              initial: ArrayLike | None = None, samples_per_period: int = 64, harmonics: int = 7,
              monodromy: bool = False, rtol: float = 1e-10, atol: float = 1e-13,
@@ -349,6 +352,7 @@ def _failed(model, frequency_hz, voltage, periods, sol, dyn):
                       success=False, message=f"integration failed: {sol.message}", nfev=dyn.nfev)
 
 
+@keyword_arguments()
 def monodromy(model: SteadyModel, *, frequency_hz: float, voltage: float, state: ArrayLike, rtol: float = 1e-12,
               atol: float = 1e-14, method: str = "DOP853"):
     """One period from ``state`` = (q(0), q'(0)) with the variational equations.
@@ -369,6 +373,7 @@ def monodromy(model: SteadyModel, *, frequency_hz: float, voltage: float, state:
     return sol.y[: 2 * n, -1], sol.y[2 * n:, -1].reshape(2 * n, 2 * n)
 
 
+@keyword_arguments()
 def periodic_orbit(model: SteadyModel, *, frequency_hz: float, voltage: float, state: ArrayLike,
                    tolerance: float = 1e-11, max_iterations: int = 15, rtol: float = 1e-12, atol: float = 1e-14,
                    method: str = "DOP853"):

@@ -111,14 +111,14 @@ def periodic_state(model, *, frequency_hz: float, voltage: float, harmonics: int
     x = None
     total, res = 0, np.inf
     for u in np.linspace(voltage / voltage_steps, voltage, int(voltage_steps)):
-        x = bal.linear_solution(omega, u) if x is None else x
-        scale = np.linalg.norm(bal.residual(np.zeros(bal.size), omega, u)) or 1.0
+        x = bal.linear_solution(omega=omega, voltage=u) if x is None else x
+        scale = np.linalg.norm(bal.residual(np.zeros(bal.size), omega=omega, voltage=u)) or 1.0
         for _ in range(max_iter):
-            r = bal.residual(x, omega, u)
+            r = bal.residual(x, omega=omega, voltage=u)
             res = float(np.linalg.norm(r) / scale)
             if res <= tol:
                 break
-            x = x - np.linalg.solve(bal.jacobian(x, omega, u), r)
+            x = x - np.linalg.solve(bal.jacobian(x, omega=omega, voltage=u), r)
             total += 1
     c = bal.output_coefficients(x)
     amp = np.concatenate([[c[0]], np.hypot(c[1::2], c[2::2])])
