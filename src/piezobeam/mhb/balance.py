@@ -48,7 +48,8 @@ class Balance:
     :data:`DENSE_SIZE` unknowns, dense ndarrays otherwise.
     Every method that depends on the frequency takes it keyword-only as ``omega=`` (rad/s),
     with ``voltage=`` (V) and ``damped=``; a positional frequency raises
-    :class:`~piezobeam.errors.PiezobeamError`.
+    :class:`~piezobeam.errors.PiezobeamError`.  The engine's continuation calls the positional
+    twins (``_evaluate``, ``_d_omega``, ...) so that the check costs nothing in its inner loop.
     ``damped=False`` (backbones) drops D and replaces ``force`` by the model's
     ``conservative_force`` when it has one.
     """
@@ -91,46 +92,92 @@ class Balance:
         """q at the N sample phases, shape (N, n)."""
         return self.basis.synthesis @ self.coefficients(x)
 
+    # The public methods: the frequency keyword-only, as omega= in rad/s.  Each is a thin
+    # wrapper of a positional twin below, which the continuation's inner loop calls directly.
+
     @keyword_arguments()
     def linear_operator(self, *, omega, damped=True):
         """K + Omega D nabla + Omega^2 M nabla^2 on the coefficients, shape (size, size)."""
-        op = self._stiff + omega**2 * self._inert
-        return op + omega * self._damp if damped else op
+        return self._linear_operator(omega, damped)
 
     @keyword_arguments(positional=2)
     def rate_samples(self, x, *, omega):
         """(v, a) at the sample phases, each (N, n) in physical time (a is None when rates < 2)."""
+        return self._rate_samples(x, omega)
+
+    @keyword_arguments(positional=2)
+    def force(self, x, *, omega, voltage, damped=True):
+        """The model's force (``conservative_force`` when not ``damped``) at the samples, (N, n)."""
+        return self._force(x, omega, voltage, damped)
+
+    @keyword_arguments(positional=2)
+    def residual(self, x, *, omega, voltage, damped=True):
+        """R(x) at (Omega in rad/s, U in V), shape (size,)."""
+        return self._residual(x, omega, voltage, damped)
+
+    @keyword_arguments(positional=2)
+    def force_jacobians(self, x, *, omega, voltage, damped=True):
+        """(df/dq, df/dv, df/da) on the pattern at the samples, each (N, nnz) or None."""
+        return self._force_jacobians(x, omega, voltage, damped)
+
+    @keyword_arguments(positional=2)
+    def jacobian(self, x, *, omega, voltage, damped=True):
+        """dR/dx, shape (size, size), CSC when the model is sparse."""
+        return self._jacobian(x, omega, voltage, damped)
+
+    @keyword_arguments(positional=2)
+    def evaluate(self, x, *, omega, voltage, damped=True):
+        """(R(x), dR/dx) together: one synthesis and one linear operator.
+
+        Uses the model's optional ``force_and_jacobian(q, u) -> (force, force_jacobian)`` when
+        it has one (and no rate terms): one pass over the samples for both.
+        """
+        return self._evaluate(x, omega, voltage, damped)
+
+    @keyword_arguments(positional=2)
+    def d_omega(self, x, *, omega, voltage=0.0, damped=True):
+        """dR/dOmega, shape (size,); ``voltage`` matters only for models with rate terms."""
+        return self._d_omega(x, omega, voltage, damped)
+
+    @keyword_arguments(positional=2)
+    def d_voltage(self, x, *, omega=None, voltage=None):
+        """dR/dU, shape (size,).
+
+        From the model's ``force_voltage`` at (Omega, U) when it has one, else from ``force``
+        being affine in u (then Omega is needed only for models with rate terms).
+        """
+        return self._d_voltage(x, omega, voltage)
+
+    def _linear_operator(self, omega, damped):
+        op = self._stiff + omega**2 * self._inert
+        return op + omega * self._damp if damped else op
+
+    def _rate_samples(self, x, omega):
         if not self.rates:
             return None, None
         X = self.coefficients(x)
         v = omega * (self._synth_rate[0] @ X)
         return v, (omega**2 * (self._synth_rate[1] @ X) if self.rates >= 2 else None)
 
-    @keyword_arguments(positional=2)
-    def force(self, x, *, omega, voltage, damped=True):
-        """The model's force (``conservative_force`` when not ``damped``) at the samples, (N, n)."""
+    def _force(self, x, omega, voltage, damped):
         q = self.samples(x)
         u = voltage * self.basis.cos_tau
         if not self.rates:
             return self.model.force(q, u)
-        v, a = self.rate_samples(x, omega=omega)
+        v, a = self._rate_samples(x, omega)
         f = self.model.force if damped else getattr(self.model, "conservative_force", self.model.force)
         return f(q, u, v, a)
 
-    @keyword_arguments(positional=2)
-    def residual(self, x, *, omega, voltage, damped=True):
-        """R(x) at (Omega in rad/s, U in V), shape (size,)."""
-        f = self.basis.analysis @ self.force(x, omega=omega, voltage=voltage, damped=damped)
-        return self.linear_operator(omega=omega, damped=damped) @ x + f.ravel()
+    def _residual(self, x, omega, voltage, damped):
+        f = self.basis.analysis @ self._force(x, omega, voltage, damped)
+        return self._linear_operator(omega, damped) @ x + f.ravel()
 
-    @keyword_arguments(positional=2)
-    def force_jacobians(self, x, *, omega, voltage, damped=True):
-        """(df/dq, df/dv, df/da) on the pattern at the samples, each (N, nnz) or None."""
+    def _force_jacobians(self, x, omega, voltage, damped):
         q = self.samples(x)
         u = voltage * self.basis.cos_tau
         if not self.rates:
             return self.model.force_jacobian(q, u), None, None
-        v, a = self.rate_samples(x, omega=omega)
+        v, a = self._rate_samples(x, omega)
         if damped or not hasattr(self.model, "conservative_force"):
             jq = self.model.force_jacobian(q, u, v, a)
             jv, ja = self.model.force_rate_jacobian(q, u, v, a)
@@ -150,30 +197,21 @@ class Balance:
         out[self._jrow, self._jcol] = blocks.ravel()
         return out
 
-    @keyword_arguments(positional=2)
-    def jacobian(self, x, *, omega, voltage, damped=True):
-        """dR/dx, shape (size, size), CSC when the model is sparse."""
-        jq, jv, ja = self.force_jacobians(x, omega=omega, voltage=voltage, damped=damped)
+    def _jacobian(self, x, omega, voltage, damped):
+        jq, jv, ja = self._force_jacobians(x, omega, voltage, damped)
         blocks = self.toeplitz_blocks(jq)
         if jv is not None:
             blocks = blocks + omega * self.toeplitz_blocks(jv, self._synth_rate[0])
         if ja is not None:
             blocks = blocks + omega**2 * self.toeplitz_blocks(ja, self._synth_rate[1])
-        return self._with_linear(self.linear_operator(omega=omega, damped=damped), blocks)
+        return self._with_linear(self._linear_operator(omega, damped), blocks)
 
-    @keyword_arguments(positional=2)
-    def evaluate(self, x, *, omega, voltage, damped=True):
-        """(R(x), dR/dx) together: one synthesis and one linear operator.
-
-        Uses the model's optional ``force_and_jacobian(q, u) -> (force, force_jacobian)`` when
-        it has one (and no rate terms): one pass over the samples for both.
-        """
+    def _evaluate(self, x, omega, voltage, damped):
         both = getattr(self.model, "force_and_jacobian", None)
         if self.rates or both is None:
-            return (self.residual(x, omega=omega, voltage=voltage, damped=damped),
-                    self.jacobian(x, omega=omega, voltage=voltage, damped=damped))
+            return self._residual(x, omega, voltage, damped), self._jacobian(x, omega, voltage, damped)
         f, jq = both(self.basis.synthesis @ self.coefficients(x), voltage * self.basis.cos_tau)
-        lin = self.linear_operator(omega=omega, damped=damped)
+        lin = self._linear_operator(omega, damped)
         residual = lin @ x + (self.basis.analysis @ f).ravel()
         return residual, self._with_linear(lin, self.toeplitz_blocks(jq))
 
@@ -189,30 +227,22 @@ class Balance:
         """sum over pattern entries e of values[:, e] w[:, cols[e]] into rows[e], shape (N, n)."""
         return np.asarray(self._row_sum.T @ (values * w[:, self._cols]).T).T
 
-    @keyword_arguments(positional=2)
-    def d_omega(self, x, *, omega, voltage=0.0, damped=True):
-        """dR/dOmega, shape (size,); ``voltage`` matters only for models with rate terms."""
+    def _d_omega(self, x, omega, voltage, damped):
         op = 2 * omega * self._inert
         out = (op + self._damp if damped else op) @ x
         if not self.rates:
             return out
-        _, jv, ja = self.force_jacobians(x, omega=omega, voltage=voltage, damped=damped)
+        _, jv, ja = self._force_jacobians(x, omega, voltage, damped)
         X = self.coefficients(x)
         df = self._apply(jv, self._synth_rate[0] @ X)
         if ja is not None:
             df = df + 2 * omega * self._apply(ja, self._synth_rate[1] @ X)
         return out + (self.basis.analysis @ df).ravel()
 
-    @keyword_arguments(positional=2)
-    def d_voltage(self, x, *, omega=None, voltage=None):
-        """dR/dU, shape (size,).
-
-        From the model's ``force_voltage`` at (Omega, U) when it has one, else from ``force``
-        being affine in u (then Omega is needed only for models with rate terms).
-        """
+    def _d_voltage(self, x, omega, voltage):
         q = self.samples(x)
         cos = self.basis.cos_tau
-        rate_args = self.rate_samples(x, omega=omega) if self.rates else ()
+        rate_args = self._rate_samples(x, omega) if self.rates else ()
         if hasattr(self.model, "force_voltage"):
             if voltage is None:
                 raise ParameterError("voltage", "d_voltage: this model's force is not affine in u; pass voltage=")
@@ -230,8 +260,8 @@ class Balance:
     def linear_solution(self, *, omega, voltage):
         """The response linearised about q = 0: one Newton step from x = 0."""
         zero = np.zeros(self.size)
-        return zero - _solve(self.jacobian(zero, omega=omega, voltage=voltage),
-                             self.residual(zero, omega=omega, voltage=voltage))
+        return zero - _solve(self._jacobian(zero, omega, voltage, True),
+                             self._residual(zero, omega, voltage, True))
 
 
 def _conservative_jacobians(balance, q, u, v, a):

@@ -90,7 +90,7 @@ def _operators(balance, omega, damped, state=None):
     d2 = balance._mass_blocks
     if balance.rates:
         x, voltage = state
-        _, jv, ja = balance.force_jacobians(x, omega=omega, voltage=voltage, damped=damped)
+        _, jv, ja = balance._force_jacobians(x, omega, voltage, damped)
         blocks = balance.toeplitz_blocks(jv)
         if ja is not None:
             d2 = d2 + balance.pattern_matrix(balance.toeplitz_blocks(ja))

@@ -66,8 +66,8 @@ class FrequencyProblem(_Forced):
     def evaluate(self, y):
         x, omega = y[:-1], y[-1]
         b = self.balance
-        R, J = b.evaluate(x, omega=omega, voltage=self.voltage)
-        return R, _hstack(J, b.d_omega(x, omega=omega, voltage=self.voltage))
+        R, J = b._evaluate(x, omega, self.voltage, True)
+        return R, _hstack(J, b._d_omega(x, omega, self.voltage, True))
 
 
 class VoltageProblem(_Forced):
@@ -83,8 +83,8 @@ class VoltageProblem(_Forced):
     def evaluate(self, y):
         x, voltage = y[:-1], y[-1]
         b = self.balance
-        R, J = b.evaluate(x, omega=self.omega, voltage=voltage)
-        return R, _hstack(J, b.d_voltage(x, omega=self.omega, voltage=voltage))
+        R, J = b._evaluate(x, self.omega, voltage, True)
+        return R, _hstack(J, b._d_voltage(x, self.omega, voltage))
 
 
 class FreeProblem:
@@ -121,10 +121,10 @@ class FreeProblem:
         b = self.balance
         x, omega, xi = y[:-2], y[-2], y[-1]
         nm = b._nabla_mass
-        R, J = b.evaluate(x, omega=omega, voltage=0.0, damped=False)
+        R, J = b._evaluate(x, omega, 0.0, False)
         G = np.append(R + xi * omega * (nm @ x), self.phase_row @ y)
         jx = J + xi * omega * nm
-        top = _hstack(jx, b.d_omega(x, omega=omega, damped=False) + xi * (nm @ x), omega * (nm @ x))
+        top = _hstack(jx, b._d_omega(x, omega, 0.0, False) + xi * (nm @ x), omega * (nm @ x))
         Gy = sp.vstack([top, sp.csr_matrix(self.phase_row[None, :])], format="csc") if sp.issparse(top) \
             else np.vstack([top, self.phase_row[None, :]])
         return G, Gy

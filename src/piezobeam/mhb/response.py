@@ -234,7 +234,7 @@ def refine_state(balance: Balance, x: ArrayLike, *, omega: float, voltage: float
     scale = max(float(np.max(np.abs(x))), 1e-300)
     prev = math.inf
     for _ in range(int(max_iterations)):
-        R, J = balance.evaluate(x, omega=omega, voltage=voltage)
+        R, J = balance._evaluate(x, omega, voltage, True)
         try:
             dx = factor(J).solve(-R)
         except np.linalg.LinAlgError:
