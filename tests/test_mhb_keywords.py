@@ -68,16 +68,25 @@ def test_hill_helpers_refuse_a_positional_frequency(balance, state):
 
 
 def test_engine_functions_refuse_a_positional_frequency(balance, state):
-    calls = (lambda: frequency_response(DUFFING, 0.5, (0.15, 0.2)),
-             lambda: voltage_response(DUFFING, 0.17, 1.0),
-             lambda: refine_state(balance, state, 1.1, 0.5),
-             lambda: orbit_start(np.zeros((2 * H + 1, 1)), 1.1),
-             lambda: simulate(DUFFING, 0.17, 0.5, 3),
-             lambda: monodromy(DUFFING, 0.17, 0.5, np.zeros(2)),
-             lambda: periodic_orbit(DUFFING, 0.17, 0.5, np.zeros(2)))
-    for call in calls:
-        with pytest.raises(PiezobeamError, match=NAMES_KEYWORD):
+    # each error names the frequency keyword that function takes, with its unit
+    calls = ((lambda: frequency_response(DUFFING, 0.5, (0.15, 0.2)), r"band_hz= \(Hz\)"),
+             (lambda: voltage_response(DUFFING, 0.17, 1.0), r"frequency_hz= \(Hz\)"),
+             (lambda: refine_state(balance, state, 1.1, 0.5), NAMES_KEYWORD),
+             (lambda: orbit_start(np.zeros((2 * H + 1, 1)), 1.1), NAMES_KEYWORD),
+             (lambda: simulate(DUFFING, 0.17, 0.5, 3), r"frequency_hz= \(Hz\)"),
+             (lambda: monodromy(DUFFING, 0.17, 0.5, np.zeros(2)), r"frequency_hz= \(Hz\)"),
+             (lambda: periodic_orbit(DUFFING, 0.17, 0.5, np.zeros(2)), r"frequency_hz= \(Hz\)"))
+    for call, keyword in calls:
+        with pytest.raises(PiezobeamError, match=keyword):
             call()
+
+
+def test_the_error_counts_the_arguments_that_may_stay_positional(balance, state):
+    with pytest.raises(PiezobeamError, match=r"after x is keyword-only \(got 3 positional arguments where 1 is"):
+        balance.residual(state, 1.1, 0.5)
+    jac = balance.jacobian(state, omega=1.1, voltage=0.5)
+    with pytest.raises(PiezobeamError, match=r"after balance, jacobian is keyword-only \(got 3 .* where 2 are"):
+        floquet_exponents(balance, jac, 1.1)
 
 
 def test_keyword_calls_give_the_linear_closed_form():

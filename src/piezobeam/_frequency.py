@@ -10,6 +10,7 @@ positional call into one :class:`~piezobeam.errors.PiezobeamError` saying so, an
 from __future__ import annotations
 
 import functools
+import inspect
 import math
 from collections.abc import Callable
 from typing import Any, TypeVar, cast
@@ -28,23 +29,44 @@ F = TypeVar("F", bound=Callable[..., Any])
 def keyword_arguments(positional: int = 1) -> Callable[[F], F]:
     """Decorator: only the first ``positional`` arguments (the model) may be positional.
 
-    A call with more raises :class:`PiezobeamError` telling the caller to pass the frequency
-    as ``omega=`` (rad/s) or ``frequency_hz=`` (Hz) and the rest by keyword.
+    A call with more raises :class:`PiezobeamError` naming the frequency keywords the function
+    takes (``omega=`` in rad/s, ``frequency_hz=`` in Hz, ``omega_band=``, ``band_hz=``) and
+    the arguments that may stay positional.  A method counts ``self`` among ``positional``.
+    The signature is read once, when the function is decorated.
     """
 
     def decorate(func: F) -> F:
+        message = _positional_message(func, positional)
+
         @functools.wraps(func)
         def checked(*args: Any, **kwargs: Any) -> Any:
             if len(args) > positional:
-                raise PiezobeamError(
-                    f"{func.__qualname__}: pass the frequency as omega= (rad/s) or frequency_hz= (Hz); "
-                    f"every argument after the model is keyword-only "
-                    f"(got {len(args) - positional + 1} positional arguments where 1 is allowed)")
+                raise PiezobeamError(message(len(args)))
             return func(*args, **kwargs)
 
         return cast(F, checked)
 
     return decorate
+
+
+_SPELLINGS = (("omega", "rad/s"), ("frequency_hz", "Hz"), ("omega_band", "rad/s"), ("band_hz", "Hz"))
+
+
+def _positional_message(func: Callable[..., Any], positional: int) -> Callable[[int], str]:
+    names = list(inspect.signature(func).parameters)
+    own = 1 if names[:1] == ["self"] else 0
+    leading = names[own:positional]
+    spelled = " or ".join(f"{k}= ({unit})" for k, unit in _SPELLINGS if k in names) \
+        or "omega= (rad/s) or frequency_hz= (Hz)"
+    after = f"after {', '.join(leading)} " if leading else ""
+    allowed = len(leading)
+
+    def message(given: int) -> str:
+        return (f"{func.__qualname__}: pass the frequency as {spelled}; every argument {after}is "
+                f"keyword-only (got {given - own} positional arguments where {allowed} "
+                f"{'is' if allowed == 1 else 'are'} allowed)")
+
+    return message
 
 
 def _numbers(value: Any, name: str) -> Any:
