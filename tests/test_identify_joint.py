@@ -236,9 +236,9 @@ def test_sweep_scalars_equal_the_single_harmonic_sweeps(voltage):
     phi = abs(float(rom.shape_values(np.array([0.37]))[0, 0]))
     assert got["jump_up_hz"] == pytest.approx(ref.up.jumps[0].omega / (2 * np.pi), rel=1e-9)
     assert got["jump_down_hz"] == pytest.approx(ref.down.jumps[0].omega / (2 * np.pi), rel=1e-9)
-    best = max((ref.up, ref.down), key=lambda p: p.peak_amplitude)
+    best = max((ref.up, ref.down), key=lambda p: p.peak_modal_amplitude)
     if best.peak_kind == "fold":
-        assert got["peak_m"] == pytest.approx(best.peak_amplitude * phi, rel=1e-9)
+        assert got["peak_m"] == pytest.approx(best.peak_modal_amplitude * phi, rel=1e-9)
         assert got["peak_hz"] == pytest.approx(best.peak_omega / (2 * np.pi), rel=1e-9)
     else:
         top_a, top_w = resonance_top(osc, np.array([voltage]))

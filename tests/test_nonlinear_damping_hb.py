@@ -39,7 +39,7 @@ def test_top_is_the_largest_root_of_the_polynomial(kw):
     fine grid (harmonic_balance, independent of the top construction)."""
     osc = duffing(**kw)
     grid = np.linspace(0.9, 1.3, 40001)
-    A = harmonic_balance(osc, omega=grid, voltage=U).amplitude
+    A = harmonic_balance(osc, omega=grid, voltage=U).modal_amplitude
     i = np.unravel_index(np.nanargmax(A), A.shape)
     a_top, w_top = resonance_top(osc, [U])
     a_peak, w_peak = reachable_peak(osc, [U])
@@ -55,7 +55,7 @@ def test_folds_are_saddle_nodes_and_the_jumps_land_where_time_integration_does(k
     fr = frequency_response(osc, voltage=U, omega_band=(0.9, 1.3))
     assert [j.sweep for j in fr.jumps] == ["down", "up"]
     for jump in fr.jumps:
-        a, b = jump.from_amplitude * np.cos(jump.from_phase), jump.from_amplitude * np.sin(jump.from_phase)
+        a, b = jump.from_modal_amplitude * np.cos(jump.from_phase), jump.from_modal_amplitude * np.sin(jump.from_phase)
         J = residual_jacobian(osc, omega=jump.omega, voltage=U, a=a, b=b)
         assert abs(np.linalg.det(J)) <= 1e-7 * np.abs(J).max() ** 2  # vertical tangent
         # the steady-state count changes across it (the roots of the polynomial, independently)
@@ -65,14 +65,14 @@ def test_folds_are_saddle_nodes_and_the_jumps_land_where_time_integration_does(k
         # time integration: on the branch's side the fold state stays, past it it jumps there
         step = -2e-3 if jump.sweep == "up" else 2e-3
         start = [a, jump.omega * b]
-        for omega, target in ((jump.omega * (1 + step), jump.from_amplitude),
-                              (jump.omega * (1 - step), jump.to_amplitude)):
+        for omega, target in ((jump.omega * (1 + step), jump.from_modal_amplitude),
+                              (jump.omega * (1 - step), jump.to_modal_amplitude)):
             st = harmonic_balance(osc, omega=omega, voltage=U)
-            stable = st.amplitude[st.stable & np.isfinite(st.amplitude)]
+            stable = st.modal_amplitude[st.stable & np.isfinite(st.modal_amplitude)]
             expected = stable[np.argmin(np.abs(stable - target))]
             # 1e-2: the single-harmonic truncation (eps1 A^2 / c ~ 0.15 here)
             assert integrate(osc, omega, start) == pytest.approx(expected, rel=1e-2)
-        assert abs(jump.to_amplitude - jump.from_amplitude) > 0.3 * jump.from_amplitude
+        assert abs(jump.to_modal_amplitude - jump.from_modal_amplitude) > 0.3 * jump.from_modal_amplitude
 
 
 @pytest.mark.slow
@@ -83,7 +83,7 @@ def test_sweep_path_against_a_slow_swept_time_integration():
     grid = np.linspace(1.03, 1.08, 26)
     path = sweep_path(osc, voltage=U, omega_band=(1.03, 1.08), direction="up", points=grid.size)
     start = harmonic_balance(osc, omega=grid[0], voltage=U)
-    y = [start.amplitude[0] * np.cos(start.phase[0]), grid[0] * start.amplitude[0] * np.sin(start.phase[0])]
+    y = [start.modal_amplitude[0] * np.cos(start.phase[0]), grid[0] * start.modal_amplitude[0] * np.sin(start.phase[0])]
     amplitude = []
     for omega in grid:
         def rhs(t, s, omega=omega):
@@ -100,7 +100,7 @@ def test_sweep_path_against_a_slow_swept_time_integration():
     fold = path.jumps[0].omega
     step = grid[1] - grid[0]
     assert grid[drop] - step <= fold <= grid[drop + 1] + step
-    assert amplitude[:drop + 1].max() == pytest.approx(path.peak_amplitude, rel=0.02)
+    assert amplitude[:drop + 1].max() == pytest.approx(path.peak_modal_amplitude, rel=0.02)
 
 
 def test_top_and_fold_sensitivities_against_central_differences():
