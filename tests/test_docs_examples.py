@@ -121,7 +121,8 @@ def test_transcripts_are_read_as_commands():
     assert steps == [Step("command", "piezobeam fem modes  --count 3   # three", None, ("first line",)),
                      Step("command", "piezobeam modes --count 0", "error: --count:",
                           ("error: --count: must be positive",))]
-    assert _numbers("f 15.58 Hz: 7.7139e-03 m, 12 steps, 0.5 s") == ["15.58", "7.7139e-03", "0.5"]
+    assert _numbers("f 15.58 Hz: 7.7139e-03 m, 2.5e-16 m, 0.000e+00, 12 steps, 0.5 s") == [
+        "15.58", "7.7139e-03", "0.000e+00", "0.5"]
 
 
 def _steps_of_text(text: str):
@@ -137,8 +138,10 @@ NUMBER = re.compile(r"[-+]?(?:\d+\.\d*(?:e[-+]?\d+)?|\d+e[-+]?\d+)")
 
 
 def _numbers(text: str) -> list[str]:
-    """The numbers of a line that carry digits worth quoting: with a decimal point or an exponent."""
-    return NUMBER.findall(text)
+    """The numbers of a line that carry digits worth quoting: with a decimal point or an
+    exponent, and not round-off (a nonzero magnitude below 1e-12, such as the 2e-16 second
+    harmonic of a symmetric layout, changes with the order of summation)."""
+    return [n for n in NUMBER.findall(text) if float(n) == 0.0 or abs(float(n)) >= 1e-12]
 
 
 def _run_command(step: Step, where: str) -> None:
