@@ -180,6 +180,8 @@ def test_json_and_summary(system, modal, f1):
     assert set(data["parameters"]["d31_2"]) >= {"value", "stderr"}
     assert isinstance(data["combinations"][0], str) and "acts on" in data["combinations"][0]
     assert "singular values" in explain(result)
+    with pytest.warns(DeprecationWarning, match="explain"):
+        assert result.summary() == explain(result)  # the old name still reads
     # the result protocol (src/piezobeam/results.py), like scipy's OptimizeResult
     from piezobeam.results import SolverResult, Status
 

@@ -215,6 +215,16 @@ class FitResult(ResultMixin):
     def to_json(self, indent: int = 2) -> str:
         return json.dumps(self.to_dict(), indent=indent)
 
+    def summary(self) -> str:
+        """Deprecated: :func:`piezobeam.identify.explain` of the result (the text the CLI prints)."""
+        import warnings
+
+        from .explain import explain
+
+        warnings.warn("FitResult.summary() is now piezobeam.identify.explain(result)", DeprecationWarning,
+                      stacklevel=2)
+        return explain(self)
+
     def plot(self, ax: Any = None) -> Any:
         """The residuals of every curve against its swept quantity; returns the Axes."""
         from .plots import plot_residuals
