@@ -143,9 +143,10 @@ def fem_model(fe_model, *, point: float) -> FEMSteadyModel:
 
     Returns
     -------
-    FEMSteadyModel or DampedFEModel
-        The latter (:mod:`.fem_damping`, rates = 1) when a section has non-linear material
-        damping (``strain_damping_2`` or ``rate_damping_3`` non-zero).
+    FEMSteadyModel or FETermModel
+        The latter (:func:`.fem_terms.compose` with :class:`.fem_damping.MaterialDampingTerm`,
+        rates = 1) when a section has non-linear material damping (``strain_damping_2`` or
+        ``rate_damping_3`` non-zero).
 
     Raises
     ------
