@@ -1,15 +1,15 @@
 """Which experiment determines which parameter: ranking candidates by expected standard errors.
 
-A candidate's observations y(x) (a layout, mode, point, voltages, frequencies, the harmonics
-recorded) are predicted at the nominal parameters by the multi-harmonic balance of eq. (26)
-with every term (so the mean and 2 Omega of an asymmetric layout are resolved).  The Fisher
-information F = J^T W J, J = dy/dx by :func:`.statistics.central_jacobian` in the fit's
-dimensionless x, W = diag(1 / sigma_i^2), is analysed as the fit's Jacobian is
-(:func:`.core.covariance`): the expected standard errors are those a fit of these data would
-report, ``inf`` in the null space.  sigma of a harmonic component = sqrt(floor^2 +
-(relative |H_k|)^2) (cos and sin with the phase recorded, else the amplitude; a phase is
-sigma / |H_1| rad).  Candidates rank by their largest relative standard error (against the
-nominal value, or the natural scale where it is zero).
+A candidate (a layout, mode, point, voltages, frequencies, the harmonics recorded) becomes an
+:class:`.experiments.Experiment` on the Ritz model of its mode (eq. (26) with every term, so
+the mean and 2 Omega of an asymmetric layout are resolved) whose data are its own nominal
+states, stepped up in voltage as the experiment does.  The Jacobian J of the joint fit's
+weighted residuals there (:func:`.statistics.central_jacobian` in the fit's dimensionless
+x) is analysed as a fit's is (:func:`.core.covariance`): the expected standard errors are
+those a fit of these data would report, ``inf`` in the null space.  The standard error of a
+harmonic component is sqrt(floor^2 + (relative |X_k|)^2) (both components with the phase
+recorded, else the amplitude).  Candidates rank by their largest relative standard error
+(against the nominal value, or the natural scale where it is zero).
 """
 
 from __future__ import annotations
@@ -22,11 +22,11 @@ import numpy as np
 from ..errors import PiezobeamError, SolverError
 from ..system import PiezoBeam
 from .candidates import RECORDS, Candidate, default_candidates, layout, read_candidates
-from .coefficients import CoefficientTemplates
 from .core import covariance
-from .experiments import newton
+from .experiments import FORWARD_MODELS, Experiment, _Setup, newton
+from .observations import HarmonicData
 from .observations import readonly as _ro
-from .parameters import UNITS, ParameterSpace, balanced_scales, check_names, number, with_value
+from .parameters import UNITS, ParameterSpace, check_names, number, with_value
 from .problem import fitted_material_name
 from .statistics import central_jacobian
 
@@ -231,44 +231,52 @@ def _at_nominal(system, material, nominal):
 
 
 def _score(system, material, names, cand, noise, floor, H, rtol, counter) -> CandidateScore:
+    """The candidate as an :class:`.experiments.Experiment` whose data are its nominal states:
+    the Fisher information is that of the joint fit's weighted residuals there."""
+    from ..mhb import Balance
     from ..modal import exact_modes
+    from ..rom import reduced_model
 
     variant = layout(system, cand)
     k = cand.mode - 1
-    modal = exact_modes(variant, max(cand.mode, 1))
+    modal = exact_modes(variant, cand.mode)
     point = cand.point if cand.point is not None else (variant.measurement_point
                                                         if variant.measurement_point is not None
                                                         else 0.925 * variant.beam.length)
     variant.check_point(point, f"candidate {cand.name!r}: point")
-    shape = float(np.asarray(modal.shapes(np.array([point]), 0))[k, 0])
-    templates = CoefficientTemplates.build(variant, material, [k], modal)
-    f_nat = float(templates.natural_frequencies()[0]) / (2 * np.pi)
+    rom = reduced_model(variant, modes=[k], modal=modal)
+    f_nat = float(np.sqrt(rom.stiffness[0, 0] / rom.mass[0, 0])) / (2 * np.pi)
     freqs = (np.asarray(cand.frequencies_hz, float) if cand.frequencies_hz is not None
              else f_nat * np.asarray(cand.frequency_ratios, float))
-    experiment = _Experiment(templates, shape, np.asarray(sorted(cand.voltages), float), 2 * np.pi * freqs,
-                             H, cand.record, counter, (noise, floor))
     probe = ParameterSpace.build(variant, material, names, 1e-4, 2 * np.pi * f_nat)
+    bal = Balance(FORWARD_MODELS["ritz"].model(variant, (k,), point, modal), H)
     try:
-        y0, sigma, strain = experiment.nominal(probe)
+        rows, states, unstable = _stepped_states(bal, np.asarray(sorted(cand.voltages), float), freqs, counter)
     except SolverError as err:
         return _failed(cand, names, probe, f_nat, str(err))
-    bad = [p for p in experiment.unstable if p is not None]
-    if bad:
-        w, u = bad[0]
-        return _failed(cand, names, probe, f_nat, f"{len(bad)} of {len(experiment.unstable)} states are unstable "
-                       f"(cannot be measured), e.g. at {w / (2 * np.pi):.5g} Hz, {u:g} V")
-    space = balanced_scales(ParameterSpace.build(variant, material, names, max(strain, 1e-12), 2 * np.pi * f_nat),
-                      strain)
-    lo, hi = space.x_bounds
-    J = central_jacobian(lambda x: experiment.observe(space, x), space.x0, lo, hi, step=_FD_STEP)
-    cov = covariance(J / sigma[:, None], np.zeros(0), rtol, sigma2=1.0)
-    data = cov.data
+    if unstable:
+        f, u = unstable[0]
+        return _failed(cand, names, probe, f_nat, f"{len(unstable)} of {len(states)} states are unstable "
+                       f"(cannot be measured), e.g. at {f:.5g} Hz, {u:g} V")
+    data = _nominal_data(bal, rows, states, point, noise, floor)
+    setup = _Setup(Experiment(cand.name, variant, data, "ritz", (cand.mode,), H, cand.record, material),
+                   names, {}, False, counter)
+    space = setup.space
+
+    def residuals(x):  # Newton from the nominal states each time: no drift between the differences
+        setup.states.update(enumerate(states))
+        return setup.residuals(dict(zip(space.names, x * space.scale)))
+
+    J = central_jacobian(residuals, space.x0, *space.x_bounds, step=_FD_STEP)
+    cov = covariance(J, np.zeros(0), rtol, sigma2=1.0)  # residuals in standard errors
     se = np.where(cov.determined, cov.stderr * space.scale, np.inf)
     ref = np.where(space.start != 0, np.abs(space.start), space.scale)
     stderr, relative, nominal = ({n: float(v) for n, v in zip(space.names, a)} for a in (se, se / ref, space.start))
+    peak = float(np.max(data.amplitude[:, 1])) / max(abs(float(modal.shapes(np.array([point]), 0)[k, 0])), 1e-300)
+    strain = float(np.ravel(rom.peak_strain(np.eye(1)))[0]) * peak
     return CandidateScore(cand, MappingProxyType(stderr), MappingProxyType(relative),
-                          MappingProxyType(nominal), int(y0.size), _ro(data.singular_values), data.rank,
-                          f_nat, float(strain), _ro(y0))
+                          MappingProxyType(nominal), int(J.shape[0]), _ro(cov.data.singular_values), cov.data.rank,
+                          f_nat, strain, _ro(_recorded(data, cand.record)))
 
 
 def _failed(cand, names, space, f_nat, message):
@@ -278,106 +286,62 @@ def _failed(cand, names, space, f_nat, message):
                           _ro(np.zeros(0)), False, message)
 
 
+def _stepped_states(bal, voltages, frequencies_hz, counter):
+    """The states at every (f, U0), U0 stepped up from the linear solution at each frequency (as
+    the experiment does); the (f, U0) of each state and those that are unstable (Hill's method:
+    an exponent with Re > 1e-10 Omega)."""
+    from ..mhb.hill import floquet_exponents
 
-class _Experiment:
-    """The recorded scalars of one candidate as a function of x; the nominal states by stepping
-    the voltage up at each frequency (as the experiment does), the others by Newton from them.
-    """
+    rows, states, unstable = [], [], []
+    grid = np.union1d(voltages, np.linspace(0, voltages.max(), 21)[1:])
+    for f in frequencies_hz:
+        omega = 2 * np.pi * float(f)
+        x, last = bal.linear_solution(omega=omega, voltage=grid[0]), grid[0]
+        for u in grid:
+            x, last = _step(bal, x, omega, last, u, counter), u
+            if u in voltages:
+                rows.append((float(f), float(u)))
+                states.append(x)
+                lam = floquet_exponents(bal, bal.jacobian(x, omega=omega, voltage=u), omega=omega)
+                if np.nanmax(lam.real) > 1e-10 * omega:
+                    unstable.append((float(f), float(u)))
+    return rows, states, unstable
 
-    def __init__(self, templates, shape, voltages, omegas, H, record, counter, noise):
-        self.noise = noise
-        self.templates, self.shape, self.voltages, self.omegas = templates, shape, voltages, omegas
-        self.H, self.record, self.counter = H, record, counter
-        self.states = None
-        self.balance = None
 
-    def _balance(self, space, x):
-        from ..hb.oscillator import SingleModeOscillator
-        from ..mhb import Balance, oscillator_model
-
-        v = self.templates.values(*space.model_inputs(space.values(x)))
-        osc = SingleModeOscillator(*(float(a[0]) for a in v.values()))
-        return Balance(oscillator_model(osc, output=self.shape), self.H)
-
-    def nominal(self, space):
-        """Nominal observations, their sigma and the peak strain estimate."""
-        bal = self._balance(space, space.x0)
-        states, self.unstable = [], []
-        grid = np.union1d(self.voltages, np.linspace(0, self.voltages.max(), 21)[1:])
-        for w in self.omegas:
-            x, last = bal.linear_solution(omega=w, voltage=grid[0]), grid[0]
-            for u in grid:
-                x = self._step(bal, x, w, last, u)
-                last = u
-                if u in self.voltages:
-                    states.append(x)
-                    self.unstable.append((w, u) if self._unstable(bal, x, w, u) else None)
-        self.states = states
-        y, mags = self._record(bal, states)
-        sigma = self._sigma(mags)
-        amp = max(np.hypot(*bal.output_coefficients(s)[1:3]) for s in states) / abs(self.shape)
-        strain = float(self.templates.strain_per_unit_p[0] * amp)
-        return y, sigma, strain if np.isfinite(strain) else 1e-4
-
-    @staticmethod
-    def _unstable(bal, x, omega, voltage) -> bool:
-        """Hill's method (the engine's): an exponent with Re > 1e-10 Omega."""
-        from ..mhb.hill import floquet_exponents
-
-        lam = floquet_exponents(bal, bal.jacobian(x, omega=omega, voltage=voltage), omega=omega)
-        return bool(np.nanmax(lam.real) > 1e-10 * omega)
-
-    def observe(self, space, x):
-        bal = self._balance(space, x)
-        pts = [(w, u) for w in self.omegas for u in self.voltages]
-        states = [self._newton(bal, s, w, u) for s, (w, u) in zip(self.states, pts)]
-        return self._record(bal, states)[0]
-
-    def _step(self, bal, x, omega, u0, u1, depth=0):
-        """The state at u1 from the one at u0, halving the voltage step where Newton fails."""
-        try:
-            return self._newton(bal, x, omega, u1)
-        except SolverError:
-            if depth >= 6:
-                raise SolverError(f"the stepped branch ends between {u0:.4g} and {u1:.4g} V at "
-                                  f"{omega / (2 * np.pi):.5g} Hz (a fold, or the balance does not "
-                                  "converge)") from None
-        mid = 0.5 * (u0 + u1)
-        return self._step(bal, self._step(bal, x, omega, u0, mid, depth + 1), omega, mid, u1, depth + 1)
-
-    def _newton(self, bal, x, omega, voltage):
-        found = newton(bal, x, omega, voltage, self.counter, _NEWTON_MAX)
-        if found is None:
-            raise SolverError(f"the balance did not converge at {omega / (2 * np.pi):.5g} Hz, {voltage:g} V")
+def _step(bal, x, omega, u0, u1, counter, depth=0):
+    """The state at u1 from the one at u0, halving the voltage step where Newton fails."""
+    found = newton(bal, x, omega, u1, counter, _NEWTON_MAX)
+    if found is not None:
         return found
+    if depth >= 6:
+        raise SolverError(f"the stepped branch ends between {u0:.4g} and {u1:.4g} V at "
+                          f"{omega / (2 * np.pi):.5g} Hz (a fold, or the balance does not converge)")
+    mid = 0.5 * (u0 + u1)
+    return _step(bal, _step(bal, x, omega, u0, mid, counter, depth + 1), omega, mid, u1, counter, depth + 1)
 
-    def _record(self, bal, states):
-        """Recorded scalars, and the harmonic magnitude each one's noise scales with."""
-        ys, mags = [], []
-        for s in states:
-            c = bal.output_coefficients(s)
-            h = [complex(c[2 * k - 1], -c[2 * k]) for k in range(1, self.H + 1)]
-            obs, mag = [abs(h[0])], [abs(h[0])]
-            if "phase" in self.record:
-                obs.append(np.angle(h[0]))
-                mag.append(abs(h[0]))
-            if "mean" in self.record:
-                obs.append(c[0])
-                mag.append(abs(c[0]))
-            for k in (2, 3):
-                if str(k) in self.record:
-                    parts = [h[k - 1].real, h[k - 1].imag] if "phase" in self.record else [abs(h[k - 1])]
-                    obs += parts
-                    mag += [abs(h[k - 1])] * len(parts)
-            ys.append(obs)
-            mags.append(mag)
-        return np.array(ys, float).ravel(), np.array(mags, float)
 
-    def _sigma(self, magnitudes):
-        """sigma per recorded scalar (module docstring); the phase's is sigma(|H_1|) / |H_1|."""
-        noise, floor = self.noise
-        sig = np.sqrt(floor**2 + (noise * magnitudes) ** 2)
-        if "phase" in self.record:
-            sig[:, 1] = sig[:, 1] / np.maximum(magnitudes[:, 1], 1e-300)
-        return sig.ravel()
+def _nominal_data(bal, rows, states, point, noise, floor) -> HarmonicData:
+    """The states as a harmonics table whose standard error of a harmonic component is
+    sqrt(floor^2 + (noise |X_k|)^2) (the phase's that over |X_k|)."""
+    c = np.array([bal.output_coefficients(s) for s in states])
+    X = np.concatenate([c[:, :1], c[:, 1::2] - 1j * c[:, 2::2]], axis=1)  # X_0, X_k = a_k - i b_k
+    amplitude = np.concatenate([X[:, :1].real, np.abs(X[:, 1:])], axis=1)
+    se = np.hypot(floor, noise * np.abs(X))
+    phase = np.concatenate([np.full((len(X), 1), np.nan), np.angle(X[:, 1:])], axis=1)
+    f, u = np.array(rows).T
+    return HarmonicData(u, f, np.full(len(X), point), amplitude, se, phase, se / np.maximum(np.abs(X), 1e-300),
+                        "<nominal>", np.arange(1, len(X) + 1))
 
+
+def _recorded(data: HarmonicData, record) -> np.ndarray:
+    """Per state |X_1|, then as recorded the phase, the mean, 2 and 3 Omega (components with the
+    phase, else amplitudes), m or rad."""
+    out = []
+    for i in range(len(data)):
+        X = data.amplitude[i] * np.exp(1j * np.nan_to_num(data.phase[i]))
+        out += [abs(X[1])] + ([data.phase[i, 1]] if "phase" in record else [])
+        out += [data.amplitude[i, 0]] if "mean" in record else []
+        for k in (2, 3):
+            if str(k) in record:
+                out += [X[k].real, X[k].imag] if "phase" in record else [abs(X[k])]
+    return np.array(out, float)
