@@ -10,6 +10,7 @@ from click.testing import CliRunner
 
 from piezobeam.cli.main import cli
 from piezobeam.errors import PiezobeamError
+from piezobeam.identify import explain
 from piezobeam.identify.design import Candidate, design_experiment, read_candidates
 from piezobeam.modal import exact_modes
 from piezobeam.rom import reduced_model
@@ -57,7 +58,9 @@ def test_table_2_d31_1_in_a_shifted_layout_gives_only_unstable_states():
     res = design_experiment(default_system(), ["d31_1"], candidates=[Candidate("shifted", shift=0.010)])
     score = res.scores[0]
     assert not res.success and not score.success and "unstable" in score.message
-    assert "failed: shifted" in res.summary() and res.best["d31_1"] is None
+    assert "failed: shifted" in explain(res) and res.best["d31_1"] is None
+    with pytest.warns(DeprecationWarning, match="explain"):
+        assert res.summary() == explain(res)  # the old name still reads
 
 
 def test_predicted_harmonics_agree_with_time_integration_of_a_shifted_layout():

@@ -341,3 +341,12 @@ def test_profile_of_a_joint_fit():
     chi2, _ = res.held_fit("d31_1", p.interval[1], starts=3)
     assert abs(chi2 - res.chi2 - prof.threshold) < 0.05 * prof.threshold
     assert p.interval[0] < WEAK["d31_1"] < p.interval[1]
+    # one home for the text: explain(result) for the joint fit and its profile; summary() the old name
+    from piezobeam.identify import explain
+
+    text = explain(res)
+    assert f"chi2 = {res.chi2:.4g} on {res.dof}" in text and "one-sided: ritz modes [1]" in text
+    assert f"{p.interval[0]:.4g} to {p.interval[1]:.4g}" in explain(prof)
+    for r in (res, prof):
+        with pytest.warns(DeprecationWarning, match="explain"):
+            assert r.summary() == explain(r)

@@ -67,6 +67,11 @@ def test_posterior_spread_matches_the_linearised_standard_errors(two_curves):
         lo, hi = post.interval(n)
         assert lo < TRUE[n] < hi
     assert post.plot().axes
+    from piezobeam.identify import explain
+
+    lo, hi = post.interval(post.names[0])
+    assert f"{post.names[0]:18s} mean {np.mean(post.samples[:, 0]):.4g}, 95 % credible {lo:.4g} to {hi:.4g}" \
+        in explain(post)
 
 
 @pytest.mark.slow

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import click
 
+from ..identify import explain
 from ..identify.design import design_experiment, read_candidates
 from ..identify.parameters import check_names
 from .identify import _starts
@@ -52,7 +53,7 @@ def command(file, names, noise, noise_floor, candidates_path, at_text, harmonics
     if as_json:
         emit_json(result.to_dict())
     else:
-        click.echo(result.summary())
+        click.echo(explain(result))
     if plot_path:
         save_figure(result.plot().figure, plot_path)
         if not as_json:

@@ -131,7 +131,7 @@ def command(data, manifest, separate, config, names, start_text, material, point
         click.echo(f"validation: {v.curve.name} (mode {v.mode}, {len(v.curve)} points): "
                    f"rms relative error {100 * v.rms_relative_error:.2f} %")
     for key, value in extra.items():
-        click.echo(value.summary() if key == "profile" else _posterior_text(value))
+        click.echo(explain(value))
     if write_config is not None:
         click.echo(f"fitted system written to {write_config}")
 
@@ -157,9 +157,9 @@ def _joint(manifest, names, separate, start_text, calibrate, starts, seed, conve
     if as_json:
         emit_json({**result.to_dict(), **{k: v.to_dict() for k, v in extra.items()}})
         return
-    click.echo(result.summary())
+    click.echo(explain(result))
     for value in extra.values():
-        click.echo(value.summary())
+        click.echo(explain(value))
 
 
 def _starts(text, option="--start", allow_labels=False):
@@ -199,15 +199,6 @@ def _intervals(result, profile, posterior, corner_plot, seed) -> dict:
         if corner_plot is not None:
             _write(corner_plot, lambda: out["posterior"].plot().savefig(corner_plot, dpi=150))
     return out
-
-
-def _posterior_text(post) -> str:
-    lines = [f"posterior: {post.samples.shape[0]} samples, acceptance {post.acceptance:.2f}"
-             f"{'' if post.success else ' (' + post.message + ')'}"]
-    for i, n in enumerate(post.names):
-        lo, hi = post.interval(n)
-        lines.append(f"  {n:18s} mean {post.samples[:, i].mean():.4g}, 95 % credible {lo:.4g} to {hi:.4g}")
-    return "\n".join(lines)
 
 
 def _write(path, write):

@@ -26,7 +26,7 @@ from .core import covariance
 from .experiments import FORWARD_MODELS, Experiment, _Setup, newton
 from .observations import HarmonicData
 from .observations import readonly as _ro
-from .parameters import UNITS, ParameterSpace, check_names, number, with_value
+from .parameters import ParameterSpace, check_names, number, with_value
 from .problem import fitted_material_name
 from .statistics import central_jacobian
 
@@ -102,29 +102,10 @@ class DesignResult:
                 "success": self.success, "message": self.message, "nfev": self.nfev}
 
     def summary(self) -> str:
-        """The ranking as a table, and for each parameter the best candidate or that none determines it."""
-        width = max(len(s.candidate.name) for s in self.scores)
-        head = f"{'rank':>4}  {'candidate':<{width}}  " + "  ".join(f"{n:>18}" for n in self.names)
-        lines = [f"expected relative standard errors (noise {self.noise:g} relative, floor "
-                 f"{self.noise_floor:g} m per harmonic component; multi-harmonic balance H = {self.harmonics})",
-                 head]
-        for i, s in enumerate(self.scores, 1):
-            cells = "  ".join(f"{_cell(s.relative[n]) if s.success else 'failed':>18}" for n in self.names)
-            lines.append(f"{i:>4}  {s.candidate.name:<{width}}  {cells}")
-        for n in self.names:
-            best = self.best.get(n)
-            unit = UNITS[n]
-            if best is None:
-                lines.append(f"{n}: no candidate determines it")
-                continue
-            s = next(sc for sc in self.scores if sc.candidate.name == best)
-            verdict = ("determined" if s.relative[n] < 0.5 else
-                       "not determined within reach (relative standard error >= 0.5: "
-                       "the 95 % interval includes zero)")
-            lines.append(f"{n}: best {best!r}: standard error {s.stderr[n]:.3g} {unit} "
-                         f"({_cell(s.relative[n])} of {abs(s.nominal[n]):.4g} {unit}); {verdict}")
-        lines += [f"failed: {s.candidate.name}: {s.message}" for s in self.scores if not s.success]
-        return "\n".join(lines)
+        """Deprecated: :func:`piezobeam.identify.explain` of the result."""
+        from .explain import deprecated_summary
+
+        return deprecated_summary(self)
 
     def plot(self, ax=None):
         """Relative standard error of each parameter per candidate (log scale, bars); returns the Axes."""
@@ -150,10 +131,6 @@ class DesignResult:
         ax.set_xlabel("expected relative standard error")
         ax.legend(fontsize=7)
         return ax
-
-
-def _cell(v: float) -> str:
-    return "not determined" if not np.isfinite(v) else f"{v:.3g}"
 
 
 def design_experiment(system: PiezoBeam, names, *, candidates=None, noise: float = 0.01,

@@ -1,4 +1,7 @@
-"""A fit in words: combinations, what they act on, which data would help, the whole report.
+"""Identification results in words: the one home of their text (what the CLI prints).
+
+:func:`explain` renders a fit (combinations, what they act on, which data would help), a
+joint fit, profile intervals, a posterior and an experiment design.
 
 From fundamental-harmonic amplitudes at most E2 (eps1), gamma2 (g), one damping value per
 mode (d = alpha m + beta c) and a frequency scale are determined: q (E_c^(1)) and h (gamma1)
@@ -8,11 +11,19 @@ vanish for a symmetric layout and give only a constant and 2 Omega in any layout
 
 from __future__ import annotations
 
+import warnings
+from functools import singledispatch
+
 import numpy as np
 
+from .design import DesignResult
+from .joint import JointFitResult
 from .parameters import FREQUENCY_SCALE, UNITS
+from .posterior import Posterior
+from .profile import ProfileResult
+from .result import FitResult
 
-__all__ = ["COEFFICIENT_LABELS", "describe", "explain", "suggestions", "format_value"]
+__all__ = ["COEFFICIENT_LABELS", "describe", "explain", "suggestions", "format_value", "deprecated_summary"]
 
 COEFFICIENT_LABELS = {
     "d": "d (damping, alpha m + beta c)",
@@ -98,9 +109,24 @@ def suggestions(not_identifiable, modes_used, kinds) -> list[str]:
     return out
 
 
+@singledispatch
 def explain(result) -> str:
-    """A :class:`FitResult` in words (what ``piezobeam identify`` prints): parameters,
-    identifiability, combinations, calibration, warnings and suggestions."""
+    """An identification result in words (what ``piezobeam identify`` and ``design-experiment``
+    print): a :class:`FitResult` (parameters, identifiability, combinations, calibration,
+    warnings and suggestions), a :class:`JointFitResult`, :class:`ProfileResult`,
+    :class:`Posterior` or :class:`DesignResult`."""
+    raise TypeError(f"explain: no text for a {type(result).__name__}")
+
+
+def deprecated_summary(result) -> str:
+    """``result.summary()``, the old name of :func:`explain`."""
+    warnings.warn(f"{type(result).__name__}.summary() is now piezobeam.identify.explain(result)",
+                  DeprecationWarning, stacklevel=3)
+    return explain(result)
+
+
+@explain.register
+def _fit(result: FitResult) -> str:
     lines = [f"fit of material {result.material!r} ({result.convention} convention), "
              f"{sum(len(c) for c in result.curves)} points in {len(result.curves)} curve(s), "
              f"{result.residual_kind} residuals, loss {result.loss}"]
@@ -148,3 +174,77 @@ def _status(e) -> str:
         return ("not identifiable (represents a combination)" if e.fitted else
                 "not identifiable (held at start)")
     return f"NOT identified: {e.verdict}"
+
+
+@explain.register
+def _joint(result: JointFitResult) -> str:
+    """The estimates with their intervals and verdicts, and the fit per experiment."""
+    lines = [f"joint fit of {len(result.experiments)} experiment(s): chi2 = {result.chi2:.4g} on {result.dof} "
+             f"degrees of freedom (p = {result.p_value:.3g}; "
+             f"{'consistent' if result.consistent else 'INCONSISTENT with the noise of the records'})"]
+    for e in result.experiments:
+        lines.append(f"  {e['name']}: {e['model']} modes {e['modes']}, H = {e['harmonics']}, "
+                     f"{e['observations']} observations ({', '.join(e['record'])}), rms residual "
+                     f"{e['rms']:.3g} standard errors")
+    width = max(len(n) for n in result.labels)
+    for n, e in result.parameters.items():
+        err = "not determined" if e.stderr is None else f"+- {e.stderr:.3g}"
+        lines.append(f"{n:<{width}}  {e.value:12.5g} {e.unit:<4} {err:<16} {e.status}")
+    if not result.success:
+        lines.append(result.message)
+    return "\n".join(lines)
+
+
+@explain.register
+def _profile(result: ProfileResult) -> str:
+    """Both intervals side by side."""
+    pct = f"{100 * result.level:g} %"
+    lines = [f"{'parameter':<18} {'linearised ' + pct:>30} {'profile likelihood ' + pct:>30}  credible"]
+    for p in result.profiles.values():
+        lin = "n/a" if p.linearised is None else f"{p.linearised[0]:.4g} to {p.linearised[1]:.4g}"
+        ends = ["open" if v is None else f"{v:.4g}" for v in p.interval]
+        lines.append(f"{p.name:<18} {lin:>30} {ends[0] + ' to ' + ends[1]:>30}  {'yes' if p.credible else 'no'}")
+    if result.message:
+        lines.append(result.message)
+    return "\n".join(lines)
+
+
+@explain.register
+def _posterior(post: Posterior) -> str:
+    """Samples, acceptance, and per parameter the mean and 95 % credible interval."""
+    lines = [f"posterior: {post.samples.shape[0]} samples, acceptance {post.acceptance:.2f}"
+             f"{'' if post.success else ' (' + post.message + ')'}"]
+    for i, n in enumerate(post.names):
+        lo, hi = post.interval(n)
+        lines.append(f"  {n:18s} mean {post.samples[:, i].mean():.4g}, 95 % credible {lo:.4g} to {hi:.4g}")
+    return "\n".join(lines)
+
+
+@explain.register
+def _design(result: DesignResult) -> str:
+    """The ranking as a table, and for each parameter the best candidate or that none determines it."""
+    def cell(v: float) -> str:
+        return "not determined" if not np.isfinite(v) else f"{v:.3g}"
+
+    width = max(len(s.candidate.name) for s in result.scores)
+    head = f"{'rank':>4}  {'candidate':<{width}}  " + "  ".join(f"{n:>18}" for n in result.names)
+    lines = [f"expected relative standard errors (noise {result.noise:g} relative, floor "
+             f"{result.noise_floor:g} m per harmonic component; multi-harmonic balance H = {result.harmonics})",
+             head]
+    for i, s in enumerate(result.scores, 1):
+        cells = "  ".join(f"{cell(s.relative[n]) if s.success else 'failed':>18}" for n in result.names)
+        lines.append(f"{i:>4}  {s.candidate.name:<{width}}  {cells}")
+    for n in result.names:
+        best = result.best.get(n)
+        unit = UNITS[n]
+        if best is None:
+            lines.append(f"{n}: no candidate determines it")
+            continue
+        s = next(sc for sc in result.scores if sc.candidate.name == best)
+        verdict = ("determined" if s.relative[n] < 0.5 else
+                   "not determined within reach (relative standard error >= 0.5: the 95 % interval includes zero)")
+        lines.append(f"{n}: best {best!r}: standard error {s.stderr[n]:.3g} {unit} "
+                     f"({cell(s.relative[n])} of {abs(s.nominal[n]):.4g} {unit}); {verdict}")
+    lines += [f"failed: {s.candidate.name}: {s.message}" for s in result.scores if not s.success]
+    return "\n".join(lines)
+

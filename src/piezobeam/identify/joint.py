@@ -109,21 +109,10 @@ class JointFitResult(ResultMixin):
                            "parameters": dict(self.parameters)})
 
     def summary(self) -> str:
-        """The estimates with their intervals and verdicts, and the fit per experiment."""
-        lines = [f"joint fit of {len(self.experiments)} experiment(s): chi2 = {self.chi2:.4g} on {self.dof} "
-                 f"degrees of freedom (p = {self.p_value:.3g}; "
-                 f"{'consistent' if self.consistent else 'INCONSISTENT with the noise of the records'})"]
-        for e in self.experiments:
-            lines.append(f"  {e['name']}: {e['model']} modes {e['modes']}, H = {e['harmonics']}, "
-                         f"{e['observations']} observations ({', '.join(e['record'])}), rms residual "
-                         f"{e['rms']:.3g} standard errors")
-        width = max(len(n) for n in self.labels)
-        for n, e in self.parameters.items():
-            err = "not determined" if e.stderr is None else f"+- {e.stderr:.3g}"
-            lines.append(f"{n:<{width}}  {e.value:12.5g} {e.unit:<4} {err:<16} {e.status}")
-        if not self.success:
-            lines.append(self.message)
-        return "\n".join(lines)
+        """Deprecated: :func:`piezobeam.identify.explain` of the result."""
+        from .explain import deprecated_summary
+
+        return deprecated_summary(self)
 
     def plot(self, ax=None):
         """Weighted residuals of every observation, coloured by experiment; returns the Axes."""

@@ -85,17 +85,10 @@ class ProfileResult:
                 "profiles": {n: p.to_dict() for n, p in self.profiles.items()}}
 
     def summary(self) -> str:
-        """Both intervals side by side."""
-        pct = f"{100 * self.level:g} %"
-        lines = [f"{'parameter':<18} {'linearised ' + pct:>30} {'profile likelihood ' + pct:>30}  credible"]
-        for p in self.profiles.values():
-            lin = "n/a" if p.linearised is None else f"{p.linearised[0]:.4g} to {p.linearised[1]:.4g}"
-            ends = ["open" if v is None else f"{v:.4g}" for v in p.interval]
-            span = f"{ends[0]} to {ends[1]}"
-            lines.append(f"{p.name:<18} {lin:>30} {span:>30}  {'yes' if p.credible else 'no'}")
-        if self.message:
-            lines.append(self.message)
-        return "\n".join(lines)
+        """Deprecated: :func:`piezobeam.identify.explain` of the result."""
+        from .explain import deprecated_summary
+
+        return deprecated_summary(self)
 
     def plot(self, ax=None):
         """Every profile chi2 - chi2_min against (t - value) / |value|, the threshold dashed; the Axes."""

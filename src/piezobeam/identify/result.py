@@ -217,13 +217,9 @@ class FitResult(ResultMixin):
 
     def summary(self) -> str:
         """Deprecated: :func:`piezobeam.identify.explain` of the result (the text the CLI prints)."""
-        import warnings
+        from .explain import deprecated_summary
 
-        from .explain import explain
-
-        warnings.warn("FitResult.summary() is now piezobeam.identify.explain(result)", DeprecationWarning,
-                      stacklevel=2)
-        return explain(self)
+        return deprecated_summary(self)
 
     def plot(self, ax: Any = None) -> Any:
         """The residuals of every curve against its swept quantity; returns the Axes."""
