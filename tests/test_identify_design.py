@@ -58,6 +58,9 @@ def test_table_2_d31_1_in_a_shifted_layout_gives_only_unstable_states():
     res = design_experiment(default_system(), ["d31_1"], candidates=[Candidate("shifted", shift=0.010)])
     score = res.scores[0]
     assert not res.success and not score.success and "unstable" in score.message
+    from piezobeam.results import SolverResult, Status
+
+    assert isinstance(res, SolverResult) and res.status is Status.NO_SOLUTION and res.to_dict()["status"] == "no_solution"
     assert "failed: shifted" in explain(res) and res.best["d31_1"] is None
     with pytest.warns(DeprecationWarning, match="explain"):
         assert res.summary() == explain(res)  # the old name still reads
@@ -111,6 +114,7 @@ def test_a_shifted_layout_with_2_omega_ranks_above_the_symmetric_one_for_d31_1()
     d = res.to_dict()
     assert d["best"]["d31_1"] == "shifted 10 mm" and d["ranking"][0]["rank"] == 1
     ax = res.plot()
+    assert res.plot(ax) is ax and res.status.value == d["status"] == "success" and res.counters["nfev"] == d["nfev"]
     assert ax.get_xscale() == "log" and len(ax.get_yticklabels()) == 2
 
 

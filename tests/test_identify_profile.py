@@ -1,5 +1,6 @@
 """Profile likelihood, posterior sampling, and a fit of data made by a different model."""
 
+import json
 from dataclasses import replace
 
 import numpy as np
@@ -30,6 +31,12 @@ def test_profile_equals_linearised_where_the_model_is_nearly_linear(two_curves):
               noise=0.01)
     prof = profile_intervals(res)
     assert prof.success and prof.threshold == pytest.approx(3.841459, rel=1e-6)
+    from piezobeam.results import SolverResult, Status
+
+    assert isinstance(prof, SolverResult) and prof.status is Status.SUCCESS and prof.counters == {"nfev": prof.nfev}
+    assert json.loads(json.dumps(prof.to_dict()))["status"] == "success"
+    ax = prof.plot()
+    assert prof.plot(ax) is ax
     for n, p in prof.profiles.items():
         half = 1.959964 * res.parameters[n].stderr
         assert p.credible
@@ -66,7 +73,20 @@ def test_posterior_spread_matches_the_linearised_standard_errors(two_curves):
         assert np.std(post.samples[:, i]) == pytest.approx(res.parameters[n].stderr, rel=0.25)
         lo, hi = post.interval(n)
         assert lo < TRUE[n] < hi
-    assert post.plot().axes
+    # the result protocol: status, counters, one plot rule (Axes in, Axes out), the corner apart
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+
+    from piezobeam.results import SolverResult, Status
+
+    assert isinstance(post, SolverResult) and post.status is Status.SUCCESS and post.counters["nfev"] > 0
+    assert json.loads(json.dumps(post.to_dict()))["status"] == "success"
+    ax = post.plot()
+    assert isinstance(ax, Axes) and post.plot(ax) is ax and len(ax.patches) == 2 * len(post.names)
+    assert len(post.plot_corner().axes) == len(post.names) ** 2
+    with pytest.warns(DeprecationWarning, match="plot_corner"):
+        assert isinstance(post.plot(Figure()), Figure)
+    assert not post.samples.flags.writeable
     from piezobeam.identify import explain
 
     lo, hi = post.interval(post.names[0])

@@ -130,7 +130,7 @@ def command(data, manifest, separate, config, names, start_text, material, point
     for v in validations:
         click.echo(f"validation: {v.curve.name} (mode {v.mode}, {len(v.curve)} points): "
                    f"rms relative error {100 * v.rms_relative_error:.2f} %")
-    for key, value in extra.items():
+    for value in extra.values():
         click.echo(explain(value))
     if write_config is not None:
         click.echo(f"fitted system written to {write_config}")
@@ -197,7 +197,7 @@ def _intervals(result, profile, posterior, corner_plot, seed) -> dict:
         with busy("sampling the posterior"):
             out["posterior"] = sample_posterior(result, steps=posterior, seed=seed)
         if corner_plot is not None:
-            _write(corner_plot, lambda: out["posterior"].plot().savefig(corner_plot, dpi=150))
+            _write(corner_plot, lambda: out["posterior"].plot_corner().savefig(corner_plot, dpi=150))
     return out
 
 

@@ -20,6 +20,7 @@ from types import MappingProxyType
 import numpy as np
 
 from ..errors import PiezobeamError, SolverError
+from ..results import ResultMixin, Status, new_axes
 from ..system import PiezoBeam
 from .candidates import RECORDS, Candidate, default_candidates, layout, read_candidates
 from .core import covariance
@@ -78,7 +79,7 @@ class CandidateScore:
 
 
 @dataclass(frozen=True, eq=False)
-class DesignResult:
+class DesignResult(ResultMixin):
     """Result of :func:`design_experiment`: ``scores`` best first (smallest largest relative
     standard error), ``best`` the best candidate per name; ``noise``, ``noise_floor`` (m) of a
     recorded harmonic component, ``harmonics`` H; ``nfev`` Newton runs over all candidates.
@@ -94,8 +95,16 @@ class DesignResult:
     nfev: int = 0
     best: MappingProxyType = field(default_factory=lambda: MappingProxyType({}))
 
+    _counters = ("nfev",)
+
+    @property
+    def status(self) -> Status:
+        """NO_SOLUTION when a candidate failed (an unstable state, or a branch that ends)."""
+        return Status.of(self.success, Status.NO_SOLUTION)
+
     def to_dict(self) -> dict:
-        return {"names": list(self.names), "noise": self.noise, "noise_floor_m": self.noise_floor,
+        return {"names": list(self.names), "status": self.status.value, "noise": self.noise,
+                "noise_floor_m": self.noise_floor,
                 "harmonics": self.harmonics,
                 "ranking": [{**s.to_dict(), "rank": i} for i, s in enumerate(self.scores, 1)],
                 "best": dict(self.best),
@@ -109,10 +118,7 @@ class DesignResult:
 
     def plot(self, ax=None):
         """Relative standard error of each parameter per candidate (log scale, bars); returns the Axes."""
-        if ax is None:
-            from matplotlib.figure import Figure
-
-            ax = Figure(figsize=(8, 0.35 * len(self.scores) + 1.5), layout="constrained").add_subplot()
+        ax = new_axes(ax, size=(8, 0.35 * len(self.scores) + 1.5))
         y = np.arange(len(self.scores))
         h = 0.8 / len(self.names)
         for j, n in enumerate(self.names):

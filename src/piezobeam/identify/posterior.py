@@ -6,11 +6,13 @@ walkers started in a small ball around the estimate.
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..errors import PiezobeamError
+from ..results import ResultMixin, Status, new_axes
 from .parameters import ParameterSpace
 from .problem import Problem
 from .profile import noise_of
@@ -19,9 +21,10 @@ __all__ = ["Posterior", "sample_posterior"]
 
 
 @dataclass(frozen=True, eq=False)
-class Posterior:
+class Posterior(ResultMixin):
     """Posterior ``samples`` (s, p), SI, burn-in discarded; ``success`` for a mean acceptance
-    fraction between 0.1 and 0.9; ``nfev`` likelihood evaluations.
+    fraction between 0.1 and 0.9 (else ``status`` NOT_CONVERGED: the chain did not mix);
+    ``nfev`` likelihood evaluations.
     """
 
     names: tuple
@@ -38,20 +41,44 @@ class Posterior:
         lo, hi = np.quantile(col, [(1 - level) / 2, (1 + level) / 2])
         return float(lo), float(hi)
 
+    _counters = ("nfev",)
+
+    @property
+    def status(self) -> Status:
+        return Status.of(self.success, Status.NOT_CONVERGED)
+
     def to_dict(self) -> dict:
-        return {"names": list(self.names), "count": int(self.samples.shape[0]),
+        return {"names": list(self.names), "count": int(self.samples.shape[0]), "status": self.status.value,
                 "mean": {n: float(np.mean(self.samples[:, i])) for i, n in enumerate(self.names)},
                 "std": {n: float(np.std(self.samples[:, i])) for i, n in enumerate(self.names)},
                 "interval_95": {n: list(self.interval(n)) for n in self.names},
                 "acceptance": self.acceptance, "sigma": self.sigma, "nfev": self.nfev,
                 "success": self.success, "message": self.message}
 
-    def plot(self, fig=None):
+    def plot(self, ax=None):
+        """The marginal density of every parameter against its relative change from the sample
+        median (as :meth:`ProfileResult.plot` draws the profiles); returns the Axes.  A Figure
+        given instead draws :meth:`plot_corner` into it (the old meaning, deprecated)."""
+        from matplotlib.figure import Figure
+
+        if isinstance(ax, Figure):
+            warnings.warn("Posterior.plot(fig) is now Posterior.plot_corner(fig)", DeprecationWarning, stacklevel=2)
+            return self.plot_corner(ax)
+        ax = new_axes(ax)
+        for i, name in enumerate(self.names):
+            median = float(np.median(self.samples[:, i]))
+            ax.hist((self.samples[:, i] - median) / (abs(median) or 1.0), bins=40, density=True, histtype="step",
+                    label=name)
+        ax.set_xlabel("relative change from the median")
+        ax.set_ylabel("posterior density")
+        ax.legend(fontsize=8)
+        return ax
+
+    def plot_corner(self, fig=None):
         """Corner plot: histograms on the diagonal, sample pairs below; returns the Figure."""
         if fig is None:
-            from matplotlib.figure import Figure
-
-            fig = Figure(figsize=(2.2 * len(self.names) + 1, 2.2 * len(self.names) + 1), layout="constrained")
+            fig = new_axes(size=(2.2 * len(self.names) + 1, 2.2 * len(self.names) + 1)).figure
+            fig.clear()
         p = len(self.names)
         axes = fig.subplots(p, p, squeeze=False)
         for i in range(p):

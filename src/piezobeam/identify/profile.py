@@ -20,6 +20,7 @@ import numpy as np
 from scipy import stats
 
 from ..errors import PiezobeamError
+from ..results import ResultMixin, Status, json_value, new_axes
 from .coefficients import nonlinear_scalars
 from .parameters import with_value
 from .problem import Problem
@@ -66,9 +67,10 @@ class Profile:
 
 
 @dataclass(frozen=True, eq=False)
-class ProfileResult:
+class ProfileResult(ResultMixin):
     """Result of :func:`profile_intervals`: ``profiles`` by name, ``threshold`` chi2_1(level),
-    ``sigma`` the noise used, ``nfev`` the fits run; ``success`` when every profile closed.
+    ``sigma`` the noise used, ``nfev`` the fits run; ``success`` when every profile closed
+    (``status`` NOT_CONVERGED when one stayed open or the fit had not reached the minimum).
     """
 
     profiles: MappingProxyType
@@ -79,10 +81,16 @@ class ProfileResult:
     success: bool
     message: str
 
+    _counters = ("nfev",)
+
+    @property
+    def status(self) -> Status:
+        return Status.of(self.success, Status.NOT_CONVERGED)
+
     def to_dict(self) -> dict:
-        return {"level": self.level, "threshold": self.threshold, "sigma": self.sigma, "nfev": self.nfev,
-                "success": self.success, "message": self.message,
-                "profiles": {n: p.to_dict() for n, p in self.profiles.items()}}
+        return json_value({"level": self.level, "threshold": self.threshold, "sigma": self.sigma, "nfev": self.nfev,
+                           "success": self.success, "status": self.status, "message": self.message,
+                           "profiles": {n: p.to_dict() for n, p in self.profiles.items()}})
 
     def summary(self) -> str:
         """Deprecated: :func:`piezobeam.identify.explain` of the result."""
@@ -92,10 +100,7 @@ class ProfileResult:
 
     def plot(self, ax=None):
         """Every profile chi2 - chi2_min against (t - value) / |value|, the threshold dashed; the Axes."""
-        if ax is None:
-            from matplotlib.figure import Figure
-
-            ax = Figure().add_subplot()
+        ax = new_axes(ax)
         for p in self.profiles.values():
             ref = abs(p.value) or 1.0
             ax.plot((p.grid - p.value) / ref, p.chi2, "o-", ms=3, label=p.name)
