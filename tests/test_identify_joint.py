@@ -320,8 +320,44 @@ def test_cli_identify_experiments_errors(tmp_path):
     assert r.exit_code != 0 and "cannot be separate" in r.output
     r = run("--experiments", str(tmp_path / "m.toml"), "--fit", "d31_2", "--start", "alpha[a]=1")
     assert r.exit_code != 0 and "start: alpha[a] not fitted" in r.output
-    r = run("--experiments", str(tmp_path / "m.toml"), "--fit", "d31_2", "--posterior", "100")
-    assert r.exit_code != 0 and "--posterior: not available with --experiments" in r.output
+    r = run("--experiments", str(tmp_path / "m.toml"), "--fit", "d31_2", "--validate", "x.csv")
+    assert r.exit_code != 0 and "--validate: not available with --experiments" in r.output
+    r = run("--experiments", str(tmp_path / "m.toml"), "--fit", "d31_2", "--corner-plot", str(tmp_path / "c.png"))
+    assert r.exit_code != 0 and "--corner-plot needs --posterior" in r.output
+
+
+@pytest.mark.slow
+def test_posterior_of_a_joint_fit(tmp_path):
+    # the posterior of a joint fit (residuals in standard errors, sigma = 1) against its
+    # linearised standard errors, on the one-mode balance data of the profile test below
+    pytest.importorskip("emcee")
+    from click.testing import CliRunner
+
+    from piezobeam.cli.main import cli
+    from piezobeam.identify import sample_posterior
+
+    system = layout(_weak(default_system()), Candidate("one-sided", one_sided=True))
+    rom, model = _one_mode(system)
+    f1 = np.sqrt(rom.stiffness[0, 0] / rom.mass[0, 0]) / (2 * np.pi)
+    data = _balance_data(model, f1, (0.99, 1.01), np.linspace(20, 100, 5), 1e-7, seed=2)
+    res = fit_experiments([Experiment("one-sided", system, data, modes=1)], shared=list(WEAK), separate=["alpha"])
+    post = sample_posterior(res, steps=200, seed=1)  # std / stderr 0.89-1.06 measured
+    assert post.success and post.sigma == 1.0 and post.names == res.labels
+    for i, n in enumerate(post.names):
+        assert np.std(post.samples[:, i]) == pytest.approx(res.parameters[n].stderr, rel=0.25), n
+    lo, hi = post.interval("d31_1")
+    assert lo < WEAK["d31_1"] < hi
+    # the command line: --posterior and --corner-plot with --experiments (the table of the test above)
+    (tmp_path / "m.toml").write_text('[[experiment]]\nname = "a"\ndata = "t.csv"\n')
+    (tmp_path / "t.csv").write_text("voltage_V,frequency_Hz,amplitude_mm,point_mm,amplitude1_se_mm\n"
+                                    "10,15.5,0.1,370,1e-4\n20,15.5,0.2,370,1e-4\n")
+    corner = tmp_path / "corner.png"
+    r = CliRunner().invoke(cli, ["identify", "--experiments", str(tmp_path / "m.toml"), "--fit", "d31_2",
+                                 "--posterior", "40", "--corner-plot", str(corner), "--json"])
+    assert r.exit_code == 0, r.output
+    d = json.loads(r.output)
+    assert d["posterior"]["names"] == ["d31_2"] and d["posterior"]["count"] == 8 * 28 and corner.stat().st_size
+    assert d["posterior"]["status"] in ("success", "not_converged") and d["posterior"]["sigma"] == 1.0
 
 
 def test_profile_of_a_joint_fit():

@@ -78,23 +78,23 @@ def command(data, manifest, separate, config, names, start_text, material, point
     combination.
     """
     check_outputs([write_config, plot_path, validation_plot, corner_plot], [*data, config, *validate_paths], force)
+    if corner_plot is not None and posterior is None:
+        raise PiezobeamError("--corner-plot needs --posterior STEPS")
     if manifest is not None:
         if data:
             raise PiezobeamError("give measurement files or --experiments, not both")
-        unused = [o for o, v in (("--posterior", posterior), ("--validate", validate_paths),
+        unused = [o for o, v in (("--validate", validate_paths),
                                  ("--write-config", write_config), ("--loss", loss != "linear")) if v]
         if unused:
             raise PiezobeamError(f"{', '.join(unused)}: not available with --experiments (fit the experiments "
                                  "one at a time for them)")
         default = resolve_system(config, convention) if config is not None else None
         return _joint(manifest, names, separate, start_text, calibrate_frequency, starts, seed, convention,
-                      as_json, plot_path, profile, default)
+                      as_json, plot_path, profile, default, posterior, corner_plot)
     if not data:
         raise PiezobeamError("no measurement files given (DATA.csv ..., or --experiments MANIFEST.toml)")
     if names is None:
         raise PiezobeamError("--fit: name the parameters to fit, e.g. --fit youngs_modulus_2,d31_2")
-    if corner_plot is not None and posterior is None:
-        raise PiezobeamError("--corner-plot needs --posterior STEPS")
     fit_names = check_names(names)
     start = _starts(start_text)
     if calibrate_frequency and natural_frequency is not None:
@@ -137,7 +137,7 @@ def command(data, manifest, separate, config, names, start_text, material, point
 
 
 def _joint(manifest, names, separate, start_text, calibrate, starts, seed, convention, as_json, plot_path,
-           profile=False, system=None):
+           profile=False, system=None, posterior=None, corner_plot=None):
     """``identify --experiments``: the joint fit of a manifest's experiments."""
     from ..identify.joint import fit_experiments
     from ..identify.manifest import read_manifest
@@ -151,7 +151,7 @@ def _joint(manifest, names, separate, start_text, calibrate, starts, seed, conve
     with busy("fitting the experiments"):
         result = fit_experiments(experiments, shared, separate, start=_starts(start_text, allow_labels=True),
                                  calibrate_frequency=calibrate, starts=starts, seed=seed)
-    extra = _intervals(result, profile, None, None, seed)
+    extra = _intervals(result, profile, posterior, corner_plot, seed)
     if plot_path is not None:
         _write(plot_path, lambda: result.plot().figure.savefig(plot_path, dpi=150))
     if as_json:

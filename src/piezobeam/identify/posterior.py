@@ -99,27 +99,17 @@ class Posterior(ResultMixin):
 
 def sample_posterior(result, *, steps: int = 2000, walkers: int | None = None, burn: float = 0.3,
                      seed: int = 0) -> Posterior:
-    """Sample the posterior (module docstring) of the fitted parameters of ``result`` (a fit with
-    the linear loss and no fitted frequency scale): ``steps`` per walker, ``walkers`` (default
-    max(4 p, 8), even), the fraction ``burn`` discarded.
+    """Sample the posterior (module docstring) of the fitted parameters of ``result``: a
+    :class:`FitResult` with the linear loss and no fitted frequency scale, or a
+    :class:`JointFitResult` (residuals in standard errors, sigma = 1; every label, frequency
+    scales included); ``steps`` per walker, ``walkers`` (default max(4 p, 8), even), the
+    fraction ``burn`` discarded.
     """
     try:
         import emcee
     except ImportError:
         raise PiezobeamError("posterior sampling needs emcee: pip install 'piezobeam[bayes]'") from None
-    if result.loss != "linear":
-        raise PiezobeamError("posterior sampling needs a fit with the linear loss")
-    if result.calibration is not None and result.calibration.fitted:
-        raise PiezobeamError("posterior sampling of a fitted frequency scale is not supported")
-    names = tuple(n for n, e in result.parameters.items() if e.fitted)
-    sigma = noise_of(result)
-    ctx = result.context or {}
-    problem = Problem.build(result.system, result.curves, result.material, ctx.get("modal"),
-                            residuals=result.residual_kind)
-    omega = problem.natural_frequency(min(problem.templates.modes))
-    space = ParameterSpace.build(result.system, result.material, names, problem.strain_reference, omega)
-    fun = problem.residual_function(space)
-    lo, hi = space.x_bounds
+    names, fun, x_hat, (lo, hi), scale, sigma = _likelihood(result)
     count = [0]
 
     def log_prob(x):
@@ -133,16 +123,39 @@ def sample_posterior(result, *, steps: int = 2000, walkers: int | None = None, b
     nw = walkers or max(4 * p, 8)
     nw += nw % 2
     spread = np.array([(result.parameters[n].stderr or 1e-3 * abs(result.parameters[n].value) or 1e-3)
-                       for n in names]) / space.scale
+                       for n in names]) / scale
     rng = np.random.default_rng(seed)
-    x0 = np.clip(space.x0 + 0.1 * spread * rng.standard_normal((nw, p)), lo, hi)
+    x0 = np.clip(x_hat + 0.1 * spread * rng.standard_normal((nw, p)), lo, hi)
     sampler = emcee.EnsembleSampler(nw, p, log_prob)
     sampler.random_state = np.random.RandomState(seed).get_state()
     sampler.run_mcmc(x0, int(steps), progress=False)
     chain = sampler.get_chain(discard=int(burn * steps), flat=True)
-    samples = chain * space.scale
+    samples = chain * scale
     samples.setflags(write=False)
     acc = float(np.mean(sampler.acceptance_fraction))
     ok = 0.1 <= acc <= 0.9
     message = "" if ok else f"acceptance fraction {acc:.2f} outside 0.1-0.9: the chain did not mix"
     return Posterior(names, samples, acc, float(sigma), count[0], ok, message)
+
+
+def _likelihood(result):
+    """(names, residuals of x, x at the estimate, x bounds, scale, sigma) of a fit's problem."""
+    from .joint import JointFitResult, _JointProblem
+
+    if isinstance(result, JointFitResult):
+        i = result.inputs
+        joint = _JointProblem(i["experiments"], i["shared"], i["separate"], result.values, i["calibrate_frequency"],
+                              {})
+        return tuple(joint.labels), joint.residuals, joint.start / joint.scale, (joint.lower, joint.upper), \
+            joint.scale, 1.0
+    if result.loss != "linear":
+        raise PiezobeamError("posterior sampling needs a fit with the linear loss")
+    if result.calibration is not None and result.calibration.fitted:
+        raise PiezobeamError("posterior sampling of a fitted frequency scale is not supported")
+    names = tuple(n for n, e in result.parameters.items() if e.fitted)
+    ctx = result.context or {}
+    problem = Problem.build(result.system, result.curves, result.material, ctx.get("modal"),
+                            residuals=result.residual_kind)
+    omega = problem.natural_frequency(min(problem.templates.modes))
+    space = ParameterSpace.build(result.system, result.material, names, problem.strain_reference, omega)
+    return names, problem.residual_function(space), space.x0, space.x_bounds, space.scale, noise_of(result)
