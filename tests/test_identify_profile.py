@@ -158,3 +158,23 @@ def test_profile_survives_a_warm_start_stuck_in_a_local_minimum():
     assert lo is not None and lo < TRUE["d31_2"] and (hi is None or TRUE["d31_2"] < hi)
     assert np.all(np.diff(p.chi2[p.grid >= res.parameters["d31_2"].value]) > 0)  # rises monotonically
     assert not p.credible  # linearised -1.13 to 0.52 against about -0.80 to 1.3
+
+
+def test_profile_of_a_fit_with_a_calibrated_frequency(two_curves):
+    # the frequency scale is profiled like any other parameter (its grid points scale the
+    # stiffness of the uncalibrated system), and the others' re-fits calibrate it again; the
+    # model is nearly linear here, so every profile interval is the linearised one
+    system, modal, data = two_curves
+    f1 = modal.frequencies_hz[0]
+    sweep = synthesize(system, 20.0, np.linspace(0.97, 1.03, 15) * f1, 0.37, noise=0.01, seed=5, modal=modal,
+                       kind="sweep")
+    res = fit(system, [*data, sweep], list(TRUE), calibrate_frequency=True, noise=0.01, modal=modal, starts=1)
+    prof = profile_intervals(res)
+    assert prof.success and set(prof.profiles) == {*TRUE, "frequency_scale"}
+    for n, p in prof.profiles.items():
+        half = 1.959964 * res.parameters[n].stderr
+        assert p.credible and all(abs(a - b) < 0.05 * half for a, b in zip(p.interval, p.linearised)), n
+        assert p.interval[0] < {**TRUE, "frequency_scale": 1.0}[n] < p.interval[1], n
+    chi2, values = res.held_fit("frequency_scale", prof.profiles["frequency_scale"].interval[1], starts=2)
+    rise = (chi2 - float(res.residuals @ res.residuals)) / 0.01**2
+    assert rise == pytest.approx(prof.threshold, abs=0.4) and set(values) == set(TRUE)

@@ -83,9 +83,10 @@ class JointFitResult(ResultMixin):
         """label -> fitted value, SI."""
         return {n: e.value for n, e in self.parameters.items()}
 
-    def held_fit(self, label: str, value: float, start=None, starts: int = 1):
+    def held_fit(self, label: str, value: float, start=None, starts: int = 1, *, tolerance: float | None = None):
         """chi^2 with ``label`` held at ``value``, the others re-fitted (from ``start``, a dict of
-        label -> value, else from this fit's values), and their solution (a profile's point)."""
+        label -> value, else from this fit's values; ``tolerance`` default the fit's), and their
+        solution (a profile's point)."""
         i = dict(self.inputs)
         if len(self.parameters) == 1:  # nothing left to fit: the cost at the value
             p = _JointProblem(i["experiments"], i["shared"], i["separate"], {}, i["calibrate_frequency"], {})
@@ -94,7 +95,7 @@ class JointFitResult(ResultMixin):
         start = {k: v for k, v in (start or self.values).items() if k != label}
         sub = fit_experiments(i["experiments"], i["shared"], i["separate"], start=start,
                               calibrate_frequency=i["calibrate_frequency"], starts=starts, rtol=i["rtol"],
-                              tolerance=i["tolerance"], hold={label: value})
+                              tolerance=i["tolerance"] if tolerance is None else tolerance, hold={label: value})
         return sub.chi2, sub.values
 
     @property

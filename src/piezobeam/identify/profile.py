@@ -21,9 +21,7 @@ from scipy import stats
 
 from ..errors import PiezobeamError
 from ..results import ResultMixin, Status, json_value, new_axes
-from .coefficients import nonlinear_scalars
 from .parameters import with_value
-from .problem import Problem
 
 __all__ = ["Profile", "ProfileResult", "profile_intervals", "with_value", "noise_of"]
 
@@ -33,10 +31,13 @@ _HALVINGS = 8  # step halvings towards a steep crossing
 
 
 def noise_of(result) -> float:
-    """sigma of one residual of a fit: the stated noise, else the residual standard deviation;
-    PiezobeamError when neither is known.
+    """sigma of one residual of a fit: the stated noise, else the residual standard deviation
+    (1 for a joint fit, whose residuals are in standard errors); PiezobeamError when neither is
+    known.
     """
-    gof = result.goodness_of_fit
+    gof = getattr(result, "goodness_of_fit", None)
+    if gof is None and hasattr(result, "chi2"):
+        return 1.0  # a joint fit: residuals in standard errors
     sigma = None if gof is None else (gof.noise if gof.noise_stated else gof.residual_std)
     if sigma is None or not (np.isfinite(sigma) and sigma > 0):
         raise PiezobeamError("the noise is not known: state it (noise=) or fit more points than parameters")
@@ -112,128 +113,81 @@ class ProfileResult(ResultMixin):
 
 
 def profile_intervals(result, names=None, *, level: float = 0.95, max_steps: int = 24,
-                      tolerance: float = 1e-10) -> ProfileResult:
+                      tolerance: float | None = None) -> ProfileResult:
     """Profile-likelihood intervals (module docstring) of the fitted parameters ``names`` (default
     all) of a :class:`FitResult` with the linear loss, or of a :class:`JointFitResult` (residuals
-    in standard errors), at confidence ``level``, with at most ``max_steps`` grid points a side.
+    in standard errors), at confidence ``level``, with at most ``max_steps`` grid points a side;
+    each grid point is the result's ``held_fit`` (with the least-squares ``tolerance``, default
+    the result's own).
     """
-    from .joint import JointFitResult
-
     if not 0 < level < 1:
         raise PiezobeamError(f"level: expected 0 < level < 1, got {level!r}")
-    if isinstance(result, JointFitResult):  # residuals already in standard errors: sigma = 1
-        fitted, sigma = list(result.parameters), 1.0
-        refit, chi2_min = result.held_fit, result.chi2
-    else:
-        if result.loss != "linear":
-            raise PiezobeamError("profile intervals need a fit with the linear loss (a robust loss has no "
-                                 "chi-square likelihood)")
-        fitted = [n for n, e in result.parameters.items() if e.fitted]
-        sigma = noise_of(result)
-        refit = _fit_refit(result, fitted, sigma, tolerance)
-        chi2_min = float(np.sum(result.residuals**2)) / sigma**2
+    if getattr(result, "loss", "linear") != "linear":
+        raise PiezobeamError("profile intervals need a fit with the linear loss (a robust loss has no "
+                             "chi-square likelihood)")
+    fitted = [n for n, e in result.parameters.items() if e.fitted]
     names = fitted if names is None else list(names)
     for n in names:
         if n not in fitted:
             raise PiezobeamError(f"{n}: not a fitted parameter of this result (fitted: {', '.join(fitted)})")
+    sigma = noise_of(result)
+    counts = [0]
+    options = {} if tolerance is None else {"tolerance": tolerance}
+
+    def chi2(name, value, start, starts=1):
+        """chi2 - chi2_min with ``name`` held at ``value``, and the others' solution."""
+        counts[0] += 1
+        cost, solution = result.held_fit(name, value, start, starts, **options)
+        return cost / sigma**2 - chi2_min, solution
+
+    chi2_min = float(result.residuals @ result.residuals) / sigma**2
     threshold = float(stats.chi2.ppf(level, 1))
     z = float(stats.norm.ppf(0.5 + level / 2))
-    walker = _Walker(result, refit, chi2_min)
-    profiles = {n: walker.profile(n, threshold, z, max_steps) for n in names}
+    profiles = {n: _profile(result, n, chi2, threshold, z, max_steps) for n in names}
     open_ends = [n for n, p in profiles.items() if None in p.interval]
-    message = ("" if not open_ends else
-               f"open interval (threshold not reached within {max_steps} steps): {', '.join(open_ends)}")
-    if walker.lower_cost:
-        message = (message + "; " if message else "") + ("a profile point fits better than the estimate: "
-                                                         "the fit had not reached the minimum")
-    return ProfileResult(MappingProxyType(profiles), level, threshold, float(sigma), walker.nfev,
-                         not open_ends and not walker.lower_cost, message)
+    lower = [n for n, p in profiles.items() if np.min(p.chi2) < -1e-6 * max(1.0, chi2_min)]
+    message = "; ".join(
+        ([f"open interval (threshold not reached within {max_steps} steps): {', '.join(open_ends)}"] if open_ends
+         else []) + (["a profile point fits better than the estimate: the fit had not reached the minimum"]
+                     if lower else []))
+    return ProfileResult(MappingProxyType(profiles), level, threshold, float(sigma), counts[0],
+                         not open_ends and not lower, message)
 
 
-def _fit_refit(result, fitted, sigma, tolerance):
-    """refit(name, value, start, starts) -> (chi2, solution) of a :class:`FitResult`'s problem."""
-    from .fit import fit
-
-    ctx = result.context or {}
-    modal = ctx.get("modal")
-    gof = result.goodness_of_fit
-    noise = gof.noise if gof is not None and gof.noise_stated else None
-    r = result
-
-    def refit(name, value, start, starts=1):
-        system = with_value(r.system, r.material, name, value)
-        others = [n for n in fitted if n != name]
-        if not others:
-            problem = Problem.build(system, r.curves, r.material, modal, residuals=r.residual_kind)
-            co = problem.coefficients(nonlinear_scalars(system.material(r.material)), system.damping.alpha,
-                                      system.damping.beta)
-            res = problem.residuals_of(problem.forward.predict(co))
-            return float(np.sum(res**2)) / sigma**2, {}
-        calibrated = r.calibration is not None and r.calibration.fitted
-        sub = fit(system, r.curves, others, material=r.material,
-                  start=None if start is None else {n: start[n] for n in others},
-                  residuals=r.residual_kind, starts=starts, modal=modal, tolerance=tolerance,
-                  noise=noise, calibrate_frequency=calibrated)
-        return float(np.sum(sub.residuals**2)) / sigma**2, sub.values
-
-    return refit
-
-
-class _Walker:
-    """Re-fits with one parameter held (``refit``), from the previous grid point's solution."""
-
-    def __init__(self, result, refit, chi2_min):
-        self.result, self.refit, self.chi2_min = result, refit, float(chi2_min)
-        self.nfev = 0
-        self.lower_cost = False
-
-    def chi2(self, name, value, start, starts=1):
-        """chi2 with ``name`` held at ``value``, and the others' solution (from ``start``,
-        or from the estimate and ``starts - 1`` spread points when ``start`` is None)."""
-        self.nfev += 1
-        return self.refit(name, value, start, starts)
-
-    def point(self, name, t, start):
-        """chi2 - chi2_min at t; above the threshold the re-fit is repeated from spread starts
-        (a warm start can stick in a local minimum and fake a rise)."""
-        value, sol = self.chi2(name, t, start)
-        if value - self.chi2_min >= self.threshold:
-            again, sol2 = self.chi2(name, t, None, starts=_RESTARTS)
-            if again < value:
-                value, sol = again, sol2
-        delta = value - self.chi2_min
-        if delta < -1e-6 * max(1.0, self.chi2_min):
-            self.lower_cost = True
-        return delta, sol
-
-    def profile(self, name, threshold, z, max_steps) -> Profile:
-        self.threshold = threshold
-        est = self.result.parameters[name]
-        step0 = 0.5 * est.stderr if est.stderr else 0.1 * (abs(est.value) or 1.0)
-        grid, chi2 = [est.value], [0.0]
-        ends = []
-        for sign in (-1.0, 1.0):
-            start, step, t, prev, end, halved = dict(self.result.values), step0, est.value, 0.0, None, 0
-            for k in range(max_steps):
-                if k and k % 4 == 0 and not halved:
-                    step *= 2
-                t_new = t + sign * step
-                delta, sol = self.point(name, t_new, start)
-                grid.append(t_new)
-                chi2.append(delta)
-                if delta >= threshold and delta - prev > 2 * threshold and halved < _HALVINGS:
-                    step, halved = step / 2, halved + 1  # a steep rise: close in on the crossing
-                    continue
-                if delta >= threshold:
-                    end = t + (t_new - t) * (threshold - prev) / (delta - prev)
-                    break
-                t, prev, start = t_new, delta, sol
-            ends.append(end)
-        order = np.argsort(grid)
-        lin = None if est.stderr is None else (est.value - z * est.stderr, est.value + z * est.stderr)
-        credible = lin is not None and None not in ends and all(
-            abs(a - b) <= _CREDIBLE * z * est.stderr for a, b in zip(lin, ends))
-        g, c = np.asarray(grid)[order], np.asarray(chi2)[order]
-        g.setflags(write=False)
-        c.setflags(write=False)
-        return Profile(name, float(est.value), g, c, tuple(ends), lin, bool(credible))
+def _profile(result, name, chi2, threshold, z, max_steps) -> Profile:
+    """Walk out from the estimate on either side (module docstring); above the threshold a grid
+    point is re-fitted from spread starts (a warm start can stick in a local minimum and fake a
+    rise)."""
+    est = result.parameters[name]
+    step0 = 0.5 * est.stderr if est.stderr else 0.1 * (abs(est.value) or 1.0)
+    grid, rise = [est.value], [0.0]
+    ends = []
+    for sign in (-1.0, 1.0):
+        start, step, t, prev, end, halved = dict(result.values), step0, est.value, 0.0, None, 0
+        for k in range(max_steps):
+            if k and k % 4 == 0 and not halved:
+                step *= 2
+            t_new = t + sign * step
+            delta, sol = chi2(name, t_new, start)
+            if delta >= threshold:
+                again, sol2 = chi2(name, t_new, None, starts=_RESTARTS)
+                if again < delta:
+                    delta, sol = again, sol2
+            grid.append(t_new)
+            rise.append(delta)
+            if delta >= threshold and delta - prev > 2 * threshold and halved < _HALVINGS:
+                step, halved = step / 2, halved + 1  # a steep rise: close in on the crossing
+                continue
+            if delta >= threshold:
+                end = t + (t_new - t) * (threshold - prev) / (delta - prev)
+                break
+            t, prev, start = t_new, delta, sol
+        ends.append(end)
+    order = np.argsort(grid)
+    lin = None if est.stderr is None else (est.value - z * est.stderr, est.value + z * est.stderr)
+    credible = lin is not None and None not in ends and all(
+        abs(a - b) <= _CREDIBLE * z * est.stderr for a, b in zip(lin, ends))
+    g, c = np.asarray(grid)[order], np.asarray(rise)[order]
+    g.setflags(write=False)
+    c.setflags(write=False)
+    return Profile(name, float(est.value), g, c, tuple(ends), lin, bool(credible))

@@ -194,6 +194,37 @@ class FitResult(ResultMixin):
         return validate(self.system, curve, material=self.material, modal=ctx.get("modal"),
                         solver=ctx.get("solver"))
 
+    def held_fit(self, name: str, value: float, start: dict | None = None, starts: int = 1, *,
+                 tolerance: float = 1e-10) -> tuple[float, dict]:
+        """The sum of squared residuals with ``name`` held at ``value`` (SI), the other fitted
+        parameters re-fitted (from ``start``, name -> value, else from the system's values, with
+        ``starts`` starting points), and their solution (a profile's grid point)."""
+        from .coefficients import scale_stiffness
+        from .fit import fit
+        from .parameters import FREQUENCY_SCALE, with_value
+        from .problem import Problem
+        from .validate import model_coefficients
+
+        calibrated = self.calibration is not None and self.calibration.fitted
+        system = scale_stiffness(self.system, 1.0 / self.values[FREQUENCY_SCALE]) if calibrated else self.system
+        if name == FREQUENCY_SCALE:
+            system = scale_stiffness(system, value)
+        else:
+            system = with_value(system, self.material, name, value)
+        others = [n for n, e in self.parameters.items() if e.fitted and n != name]
+        modal = (self.context or {}).get("modal")
+        if not others:  # nothing left to fit: the cost at the value
+            problem = Problem.build(system, self.curves, self.material, modal, residuals=self.residual_kind)
+            r = problem.residuals_of(problem.forward.predict(model_coefficients(problem, system)))
+            return float(r @ r), {}
+        gof = self.goodness_of_fit
+        sub = fit(system, self.curves, [n for n in others if n != FREQUENCY_SCALE], material=self.material,
+                  start=None if start is None else {n: start[n] for n in others}, residuals=self.residual_kind,
+                  starts=starts, modal=modal, tolerance=tolerance,
+                  noise=gof.noise if gof is not None and gof.noise_stated else None,
+                  calibrate_frequency=FREQUENCY_SCALE in others)
+        return float(sub.residuals @ sub.residuals), {n: sub.values[n] for n in others}
+
     def to_dict(self) -> dict[str, Any]:
         """Plain data (docs/identification.md section 7); NaN and inf become None."""
         rms = np.sqrt(np.mean(self.residuals**2)) if self.residuals.size else None
