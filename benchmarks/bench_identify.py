@@ -33,7 +33,7 @@ def main(repeat: int = 3) -> None:
     f1 = modal.frequencies_hz[0]
     f = 15.58  # the paper's Fig. 3 frequency, 0.016 % above the model's f1 (at f1 exactly the
     # sign of E_c^(2) is not seen: eps1 enters the balance squared there)
-    curve = synthesize(system, np.linspace(3, 100, 30), f, 0.37, noise=0.01, seed=7, modal=modal)
+    curve = synthesize(system, np.linspace(3, 100, 30), frequency_hz=f, point=0.37, noise=0.01, seed=7, modal=modal)
 
     times, result = [], None
     for _ in range(repeat):

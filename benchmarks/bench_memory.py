@@ -55,7 +55,7 @@ def synthetic_file(path: Path, rows: int) -> Path:
     from piezobeam.identify import synthesize, write_csv
     from piezobeam.system import default_system
 
-    curve = synthesize(default_system(), np.linspace(5, 100, rows), 15.42, noise=0.01, seed=1)
+    curve = synthesize(default_system(), np.linspace(5, 100, rows), frequency_hz=15.42, noise=0.01, seed=1)
     write_csv(path, curve)
     return path
 

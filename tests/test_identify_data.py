@@ -200,4 +200,4 @@ def test_points_off_the_beam_name_the_file_and_line(tmp_path):
 
 def test_synthesize_rejects_a_point_off_the_beam():
     with pytest.raises(PiezobeamError, match="point: 1 m lies outside the beam"):
-        synthesize(default_system(), [10.0, 20.0], 15.58, point=1.0)
+        synthesize(default_system(), [10.0, 20.0], frequency_hz=15.58, point=1.0)

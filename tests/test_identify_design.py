@@ -176,7 +176,7 @@ def test_expected_standard_errors_are_those_the_fit_reports():
     cand = Candidate("fundamental", voltages=tuple(volts), frequency_ratios=(0.99, 1.01), point=0.37)
     names = ["youngs_modulus_2", "d31_2", "alpha"]
     res = design_experiment(system, names, candidates=[cand], noise=0.01, noise_floor=0.0)
-    data = [synthesize(system, volts, r * f1, 0.37, noise=0.0, modal=modal) for r in (0.99, 1.01)]
+    data = [synthesize(system, volts, frequency_hz=r * f1, point=0.37, noise=0.0, modal=modal) for r in (0.99, 1.01)]
     fitted = fit(system, data, names, modal=modal, noise=0.01, starts=1)
     for n in names:
         assert res.scores[0].stderr[n] == pytest.approx(fitted.parameters[n].stderr, rel=2e-4), n  # 5e-5 measured

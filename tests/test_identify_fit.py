@@ -27,12 +27,14 @@ def f1(modal):
 def _pair(system, modal, f1, noise, seed=0, ratio=0.01):
     """Amplitude-vs-voltage curves below and above the first resonance (unique branch)."""
     U = np.linspace(5, 100, 20)
-    return [synthesize(system, U, (1 - ratio) * f1, 0.37, noise=noise, seed=seed, modal=modal, label="below"),
-            synthesize(system, U, (1 + ratio) * f1, 0.37, noise=noise, seed=seed + 1, modal=modal, label="above")]
+    return [synthesize(system, U, frequency_hz=(1 - ratio) * f1, point=0.37, noise=noise, seed=seed, modal=modal,
+                       label="below"),
+            synthesize(system, U, frequency_hz=(1 + ratio) * f1, point=0.37, noise=noise, seed=seed + 1, modal=modal,
+                       label="above")]
 
 
 def _backbone2(system, modal, noise, seed=9):
-    return synthesize(system, np.linspace(5, 100, 12), None, 0.37, noise=noise, seed=seed,
+    return synthesize(system, np.linspace(5, 100, 12), point=0.37, noise=noise, seed=seed,
                       kind="backbone", mode=2, modal=modal, label="backbone 2")
 
 
@@ -58,7 +60,7 @@ def test_noisy_round_trip_within_three_standard_errors(system, modal, f1):
 
 
 def test_round_trip_through_resonance_with_a_fold(system, modal, f1):
-    sweep = synthesize(system, 60.0, np.linspace(0.97 * f1, 1.01 * f1, 40), 0.37, noise=0.0,
+    sweep = synthesize(system, 60.0, frequency_hz=np.linspace(0.97 * f1, 1.01 * f1, 40), point=0.37, noise=0.0,
                        kind="sweep", modal=modal)
     assert np.max(np.abs(np.diff(sweep.amplitude))) > 0.3 * np.max(sweep.amplitude)  # a jump
     result = fit(system, sweep, NL, start=FAR_NL, modal=modal)
@@ -68,9 +70,9 @@ def test_round_trip_through_resonance_with_a_fold(system, modal, f1):
 
 def test_default_labels_and_residual_panels_per_swept_quantity(system, modal, f1):
     U = np.linspace(5, 100, 10)
-    curves = [synthesize(system, U, f, 0.37, noise=0.01, seed=i, modal=modal)
+    curves = [synthesize(system, U, frequency_hz=f, point=0.37, noise=0.01, seed=i, modal=modal)
               for i, f in enumerate((0.99 * f1, 1.01 * f1))]
-    curves.append(synthesize(system, 20.0, np.linspace(0.97 * f1, 1.02 * f1, 12), 0.37, noise=0.01,
+    curves.append(synthesize(system, 20.0, frequency_hz=np.linspace(0.97 * f1, 1.02 * f1, 12), point=0.37, noise=0.01,
                              seed=3, kind="sweep", modal=modal))
     names = [c.name for c in curves]
     assert len(set(names)) == 3

@@ -99,8 +99,8 @@ def test_root_sensitivity_matches_finite_differences(kind):
 
 def test_problem_jacobian_matches_finite_differences(system, modal):
     f1 = modal.frequencies_hz[0]
-    curves = (synthesize(system, np.linspace(5, 80, 12), 0.995 * f1, 0.37, noise=0.0, modal=modal),
-              synthesize(system, np.linspace(5, 80, 8), None, 0.37, noise=0.0, kind="backbone", mode=2,
+    curves = (synthesize(system, np.linspace(5, 80, 12), frequency_hz=0.995 * f1, point=0.37, noise=0.0, modal=modal),
+              synthesize(system, np.linspace(5, 80, 8), point=0.37, noise=0.0, kind="backbone", mode=2,
                          modal=modal))
     problem = Problem.build(system, curves, modal=modal)
     space = ParameterSpace.build(system, "PIC151", ("youngs_modulus_2", "d31_2", "alpha", "beta"),
@@ -113,12 +113,12 @@ def test_problem_jacobian_matches_finite_differences(system, modal):
 
 def test_synthetic_curve_follows_the_branch_up_in_voltage(system, modal):
     f1 = modal.frequencies_hz[0]
-    curve = synthesize(system, np.linspace(1, 100, 40), f1, 0.37, noise=0.0, modal=modal)
+    curve = synthesize(system, np.linspace(1, 100, 40), frequency_hz=f1, point=0.37, noise=0.0, modal=modal)
     assert curve.mode == 1 and np.all(np.diff(curve.amplitude) > 0)
-    noisy = synthesize(system, np.linspace(1, 100, 40), f1, 0.37, noise=0.01, seed=3, modal=modal)
+    noisy = synthesize(system, np.linspace(1, 100, 40), frequency_hz=f1, point=0.37, noise=0.01, seed=3, modal=modal)
     rel = noisy.amplitude / curve.amplitude - 1
     assert 0.005 < np.std(rel) < 0.02
-    sweep = synthesize(system, 60.0, np.linspace(0.97 * f1, 1.01 * f1, 60), 0.37, noise=0.0,
+    sweep = synthesize(system, 60.0, frequency_hz=np.linspace(0.97 * f1, 1.01 * f1, 60), point=0.37, noise=0.0,
                        kind="sweep", modal=modal)
     jump = np.argmax(np.abs(np.diff(sweep.amplitude)))
     assert sweep.amplitude[jump + 1] > 1.5 * sweep.amplitude[jump]  # softening: jumps up on sweep-up
@@ -128,17 +128,17 @@ def test_paper_and_converted_parameters_predict_the_same_curve(system, modal):
     consistent = system.with_convention("consistent").with_materials(
         paper_to_consistent(system.material("PIC151")))
     f1 = modal.frequencies_hz[0]
-    a = synthesize(system, np.linspace(5, 100, 10), f1, 0.37, noise=0.0, modal=modal)
-    b = synthesize(consistent, np.linspace(5, 100, 10), f1, 0.37, noise=0.0, modal=modal)
+    a = synthesize(system, np.linspace(5, 100, 10), frequency_hz=f1, point=0.37, noise=0.0, modal=modal)
+    b = synthesize(consistent, np.linspace(5, 100, 10), frequency_hz=f1, point=0.37, noise=0.0, modal=modal)
     assert np.allclose(a.amplitude, b.amplitude, rtol=1e-9)
 
 
 def test_a_solver_can_be_plugged_in(system, modal, standin_solver):
     duffing_solver = standin_solver
     f1 = modal.frequencies_hz[0]
-    ours = synthesize(system, np.linspace(5, 100, 6), 0.99 * f1, 0.37, noise=0.0, modal=modal,
+    ours = synthesize(system, np.linspace(5, 100, 6), frequency_hz=0.99 * f1, point=0.37, noise=0.0, modal=modal,
                       solver=duffing_solver)
-    theirs = synthesize(system, np.linspace(5, 100, 6), 0.99 * f1, 0.37, noise=0.0, modal=modal)
+    theirs = synthesize(system, np.linspace(5, 100, 6), frequency_hz=0.99 * f1, point=0.37, noise=0.0, modal=modal)
     assert np.allclose(ours.amplitude, theirs.amplitude, rtol=1e-8)
     assert isinstance(ours, Curve)
 
@@ -161,7 +161,7 @@ def test_templates_give_oscillators_and_unvalidated_values(system, modal):
 
 def test_coefficient_jacobian_at_zero_damping(system, modal):
     f1 = modal.frequencies_hz[0]
-    curve = synthesize(system, np.linspace(5, 80, 6), 0.99 * f1, 0.37, noise=0.0, modal=modal)
+    curve = synthesize(system, np.linspace(5, 80, 6), frequency_hz=0.99 * f1, point=0.37, noise=0.0, modal=modal)
     problem = Problem.build(system, curve, modal=modal)
     undamped = replace(system, damping=replace(system.damping, alpha=0.0, beta=0.0))
     space = ParameterSpace.build(undamped, "PIC151", ("alpha", "beta"), problem.strain_reference,
@@ -175,7 +175,7 @@ def test_coefficient_jacobian_at_zero_damping(system, modal):
 @pytest.mark.parametrize("noise", [-0.01, 1.0, 1e9, float("nan")])
 def test_synthesize_rejects_noise_outside_zero_to_one(system, modal, noise):
     with pytest.raises(PiezobeamError, match="0 <= noise < 1"):
-        synthesize(system, [10.0, 20.0], 15.58, 0.37, noise=noise, modal=modal)
+        synthesize(system, [10.0, 20.0], frequency_hz=15.58, point=0.37, noise=noise, modal=modal)
 
 
 def test_robust_losses_give_the_derivative_of_scipys_rho():
@@ -197,4 +197,4 @@ def test_robust_losses_give_the_derivative_of_scipys_rho():
         assert np.allclose(loss(z), expected, rtol=1e-6), name
         assert np.array_equal(irls_weights(r, name, 0.05), loss(z))
     with pytest.raises(PiezobeamError, match="unknown loss 'l2'"):
-        fit(default_system(), synthesize(default_system(), [10.0, 20.0], 15.0), ["d31_2"], loss="l2")
+        fit(default_system(), synthesize(default_system(), [10.0, 20.0], frequency_hz=15.0), ["d31_2"], loss="l2")

@@ -20,7 +20,8 @@ def two_curves():
     system = default_system()
     modal = exact_modes(system, 3)
     f1 = modal.frequencies_hz[0]
-    data = [synthesize(system, np.linspace(5, 100, 20), r * f1, 0.37, noise=0.01, seed=i, modal=modal)
+    data = [synthesize(system, np.linspace(5, 100, 20), frequency_hz=r * f1, point=0.37, noise=0.01, seed=i,
+                       modal=modal)
             for i, r in enumerate((0.99, 1.01))]
     return system, modal, data
 
@@ -166,8 +167,8 @@ def test_profile_of_a_fit_with_a_calibrated_frequency(two_curves):
     # model is nearly linear here, so every profile interval is the linearised one
     system, modal, data = two_curves
     f1 = modal.frequencies_hz[0]
-    sweep = synthesize(system, 20.0, np.linspace(0.97, 1.03, 15) * f1, 0.37, noise=0.01, seed=5, modal=modal,
-                       kind="sweep")
+    sweep = synthesize(system, 20.0, frequency_hz=np.linspace(0.97, 1.03, 15) * f1, point=0.37, noise=0.01, seed=5,
+                       modal=modal, kind="sweep")
     res = fit(system, [*data, sweep], list(TRUE), calibrate_frequency=True, noise=0.01, modal=modal, starts=1)
     prof = profile_intervals(res)
     assert prof.success and set(prof.profiles) == {*TRUE, "frequency_scale"}

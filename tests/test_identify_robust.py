@@ -60,9 +60,18 @@ def test_subspaces_with_fewer_rows_than_columns_complete_the_null_space():
 
 # -- item 5: synth never writes NaN rows ---------------------------------------------------
 
+def test_synthesize_takes_the_frequency_by_keyword_only(system):
+    # the frequency trap: a positional 15.58 could be read as Hz or rad/s; it is refused, naming
+    # the keyword, and the keyword call gives the curve at 15.58 Hz
+    with pytest.raises(PiezobeamError, match=r"synthesize: pass the frequency as frequency_hz= \(Hz\); every "
+                                             r"argument after system, voltages is keyword-only"):
+        synthesize(system, [10.0, 20.0], 15.58)
+    assert np.all(synthesize(system, [10.0, 20.0], frequency_hz=15.58).frequency_hz == 15.58)
+
+
 def test_synthesize_refuses_a_frequency_beyond_the_modes(system):
     with pytest.raises(PiezobeamError, match=r"frequency_hz: 1e\+09 Hz lies beyond the modes"):
-        synthesize(system, np.linspace(5, 100, 4), 1e9)
+        synthesize(system, np.linspace(5, 100, 4), frequency_hz=1e9)
 
 
 def test_synthesize_refuses_a_backbone_of_an_overdamped_mode(system):
@@ -143,7 +152,7 @@ def test_a_label_beginning_with_hash_cannot_empty_a_file(tmp_path, system, modal
     from piezobeam.identify import write_csv
     from piezobeam.identify.data import parse_csv
 
-    good = synthesize(system, np.linspace(5, 100, 3), 15.4, modal=modal, label="x")
+    good = synthesize(system, np.linspace(5, 100, 3), frequency_hz=15.4, modal=modal, label="x")
     text = write_csv(tmp_path / "x.csv", good)
     with pytest.raises(PiezobeamError):
         parse_csv(text.replace("\nx,", "\n#x,"))  # the file a '#x' label made: no data rows
@@ -192,7 +201,7 @@ def test_all_zero_amplitudes_are_inconsistent_and_not_identified(tmp_path):
 
 
 def test_zero_voltage_data_determine_nothing(system, modal):
-    curve = synthesize(system, [0.0, 0.0, 0.0], 15.42, modal=modal)
+    curve = synthesize(system, [0.0, 0.0, 0.0], frequency_hz=15.42, modal=modal)
     result = fit(system, curve, ["d31_2"], modal=modal, starts=1)
     assert result.identifiable == () and not result.parameters["d31_2"].determined
     assert any("every measured voltage is zero" in w for w in result.warnings)
@@ -246,7 +255,7 @@ def test_a_wrong_model_is_caught_by_the_residual_structure(system, modal):
 
 
 def test_no_degrees_of_freedom_left_means_not_identified(system, modal):
-    curve = synthesize(system, [40.0, 80.0], 15.42, noise=0.01, seed=4, modal=modal)
+    curve = synthesize(system, [40.0, 80.0], frequency_hz=15.42, noise=0.01, seed=4, modal=modal)
     result = fit(system, curve, NL, modal=modal, starts=1)
     assert result.identifiable == ()
     assert all("no degrees of freedom" in e.verdict for e in result.parameters.values() if e.determined)

@@ -185,7 +185,7 @@ def lossy_curves():
     truth = default_system().with_convention("consistent").with_materials(mat)
     modal = exact_modes(truth, 2)
     f1 = modal.frequencies_hz[0]
-    curves = [synthesize(truth, np.linspace(5, 100, 12), f, 0.37, noise=0.0, modal=modal)
+    curves = [synthesize(truth, np.linspace(5, 100, 12), frequency_hz=f, point=0.37, noise=0.0, modal=modal)
               for f in (f1, 0.99 * f1)]
     return truth, modal, curves
 
@@ -238,7 +238,7 @@ def lossy_backbone():
                   youngs_modulus_2=-1e18, strain_damping_2=3e11)
     truth = default_system().with_convention("consistent").with_materials(mat)
     modal = exact_modes(truth, 2)
-    curve = synthesize(truth, np.linspace(10, 100, 8), None, 0.37, noise=0.0, kind="backbone", mode=1,
+    curve = synthesize(truth, np.linspace(10, 100, 8), point=0.37, noise=0.0, kind="backbone", mode=1,
                        modal=modal)
     return truth, modal, curve
 

@@ -61,7 +61,7 @@ def command(file, voltage_range, count, frequency, mode, kind, noise, seed, poin
     if point is not None:
         system.check_point(point, "--point")
     with busy("synthetic curve"):
-        curve = synthesize(system, np.linspace(vmin, vmax, count), frequency, point, noise=noise,
+        curve = synthesize(system, np.linspace(vmin, vmax, count), frequency_hz=frequency, point=point, noise=noise,
                            seed=seed, kind=kind, mode=mode, label=label)
     comment = (f"synthetic {kind} curve of {file or 'the paper set-up'} ({system.convention} "
                f"convention), mode {curve.mode}, relative noise {noise:g}, seed {seed}")

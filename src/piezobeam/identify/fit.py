@@ -87,7 +87,7 @@ def fit(system, curves, parameters=("youngs_modulus_2", "d31_2"), *, material=No
     >>> from piezobeam.system import default_system
     >>> from piezobeam.identify import synthesize, fit
     >>> system = default_system()
-    >>> data = [synthesize(system, np.linspace(5, 100, 20), f, seed=i)
+    >>> data = [synthesize(system, np.linspace(5, 100, 20), frequency_hz=f, seed=i)
     ...         for i, f in enumerate((15.42, 15.73))]
     >>> result = fit(system, data, ["youngs_modulus_2", "d31_2"],
     ...              start={"youngs_modulus_2": -1e19, "d31_2": -0.005})

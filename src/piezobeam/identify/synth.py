@@ -12,6 +12,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from .._frequency import keyword_arguments
 from ..errors import PiezobeamError
 from ..system import PiezoBeam
 from .data import Curve
@@ -22,8 +23,9 @@ from .validate import model_coefficients
 __all__ = ["synthesize"]
 
 
-def synthesize(system: PiezoBeam, voltages, frequency_hz=None, point=None, noise: float = 0.01,
-               seed=None, kind: str = "amplitude", mode: int | None = None, *, material=None,
+@keyword_arguments(2)
+def synthesize(system: PiezoBeam, voltages, *, frequency_hz=None, point=None, noise: float = 0.01,
+               seed=None, kind: str = "amplitude", mode: int | None = None, material=None,
                modal=None, solver=None, label: str = "") -> Curve:
     """Synthetic measured curve of ``system``.
 
@@ -61,7 +63,7 @@ def synthesize(system: PiezoBeam, voltages, frequency_hz=None, point=None, noise
     --------
     >>> import numpy as np
     >>> from piezobeam.system import default_system
-    >>> curve = synthesize(default_system(), np.linspace(5, 100, 20), 15.58, seed=1)
+    >>> curve = synthesize(default_system(), np.linspace(5, 100, 20), frequency_hz=15.58, seed=1)
     >>> curve.kind, curve.mode, len(curve), curve.label
     ('amplitude', 1, 20, 'amplitude-mode1-15.58Hz')
     """

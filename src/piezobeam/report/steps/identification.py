@@ -38,7 +38,7 @@ def _measurements(ctx, truth, material):
     sweep_f = np.linspace(0.99 * f1, 1.01 * f1, s.identify_points)
     curves = [synthesize(truth, voltages, noise=s.identify_noise, seed=1, label="amplitude at f1", modal=modal,
                          material=material),
-              synthesize(truth, 0.2 * s.voltages[1], sweep_f, kind="sweep", noise=s.identify_noise, seed=3,
+              synthesize(truth, 0.2 * s.voltages[1], frequency_hz=sweep_f, kind="sweep", noise=s.identify_noise, seed=3,
                          label="sweep through the first resonance", modal=modal, material=material)]
     if ctx.is_driven(truth, 1):  # a layout that does not drive mode 2 has no second-resonance backbone
         curves.insert(1, synthesize(truth, voltages, kind="backbone", mode=2, noise=s.identify_noise, seed=2,
