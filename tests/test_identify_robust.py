@@ -276,6 +276,20 @@ def test_noise_from_scatter_against_a_known_noise():
     assert sigma < 1e-12
 
 
+def test_zero_scatter_gives_no_noise_estimate_and_no_verdict():
+    # three measured points on a straight line: their scatter is exactly zero, which is no
+    # estimate of the noise (one pseudo-residual); the lack-of-fit test is not made, rather than
+    # an F of infinity calling any non-zero residual inconsistent
+    from piezobeam.identify.goodness import goodness_of_fit
+
+    x = np.array([10.0, 20.0, 30.0])
+    y = 1e-4 * x
+    gof = goodness_of_fit([np.array([0.01, -0.02, 0.01])], 1, [x], [y], [y])
+    assert gof.test == "lack-of-fit" and gof.noise == 0.0 and gof.statistic is None and gof.p_value is None
+    assert gof.consistent is None and "scatter of neighbouring points is zero" in gof.message
+    assert "inf" not in gof.message
+
+
 def test_runs_test_closed_form_and_calibration():
     from scipy import stats
 
