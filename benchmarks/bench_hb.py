@@ -45,11 +45,11 @@ def main():
     }
     print(f"harmonic_balance on {POINTS} points (target < {TARGET_MS:.0f} ms)")
     for name, osc in cases.items():
-        best, median = _time(lambda: harmonic_balance(osc, omega=omega, voltage=voltage))
+        best, median = _time(lambda osc=osc: harmonic_balance(osc, omega=omega, voltage=voltage))
         chunk = _roots._CHUNK
         _roots._CHUNK = 10 * POINTS  # one eigvals call: the single-core figure
         try:
-            best1, median1 = _time(lambda: harmonic_balance(osc, omega=omega, voltage=voltage))
+            best1, median1 = _time(lambda osc=osc: harmonic_balance(osc, omega=omega, voltage=voltage))
         finally:
             _roots._CHUNK = chunk
         loop = _np_roots_loop(osc, np.broadcast_to(omega, (100, 100)).ravel(), 0.05)

@@ -53,7 +53,8 @@ def scipy_run(model, phi, f_hz, voltage, periods, steps):
     """solve_ivp on eq. (26) with scalar coefficients; fundamental over the last period."""
     m, d, c = (float(a[0, 0]) for a in (model.mass, model.damping, model.stiffness))
     q, eps = float(model.quadratic.ravel()[0]), float(model.cubic.ravel()[0])
-    f, h, g = float(model.forcing[0]), float(model.parametric_linear[0, 0]), float(model.parametric_quadratic.ravel()[0])
+    f = float(model.forcing[0])
+    h, g = float(model.parametric_linear[0, 0]), float(model.parametric_quadratic.ravel()[0])
     omega = 2 * math.pi * f_hz
 
     def rhs(t, y):
@@ -111,7 +112,8 @@ def main() -> None:
           f"(linear prediction {float(batch.amplitude_m[1]) / volts[1] * 100:.6e} m)")
 
     t0 = time.perf_counter()
-    warm = simulate(four, point=x, frequency_hz=f1_4, voltage=volts, initial=harmonic_balance_start(four, frequency_hz=f1_4, voltage=volts))
+    warm = simulate(four, point=x, frequency_hz=f1_4, voltage=volts,
+                    initial=harmonic_balance_start(four, frequency_hz=f1_4, voltage=volts))
     t_warm = time.perf_counter() - t0
     diff = np.nanmax(np.abs(warm.amplitude_m[1:] / batch.amplitude_m[1:] - 1))
     print(f"  the same, each mode started on its single-harmonic steady state: {t_warm:.3f} s "

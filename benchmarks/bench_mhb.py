@@ -217,7 +217,7 @@ def piezobeam_duffing() -> list[dict]:
         frequency_response(duffing, voltage=1.0, band_hz=band_hz, harmonics=H, stability=stability,
                            bifurcations=stability, tolerance=TOL)
         first = time.perf_counter() - t0
-        path, seconds = _best_of(lambda: frequency_response(
+        path, seconds = _best_of(lambda stability=stability: frequency_response(
             duffing, voltage=1.0, band_hz=band_hz, harmonics=H, stability=stability, bifurcations=stability,
             tolerance=TOL))
         omega = 2 * np.pi * path.frequency_hz
@@ -268,8 +268,8 @@ def beam_four_modes() -> list[str]:
     model = ritz_model(rom, point=0.37)
     lines = [head]
     for harmonics in (1, 3, 5):
-        path, seconds = _best_of(lambda: frequency_response(model, voltage=100.0, band_hz=(15.0, 16.0),
-                                                             harmonics=harmonics), repeats=2)
+        path, seconds = _best_of(lambda harmonics=harmonics: frequency_response(
+            model, voltage=100.0, band_hz=(15.0, 16.0), harmonics=harmonics), repeats=2)
         stable = path.stable
         top = int(np.argmax(np.where(stable, path.amplitude_m, -np.inf)))
         folds = ", ".join(f"{b.frequency_hz:.4f} Hz ({b.amplitude_m * 1e3:.3f} mm)"
@@ -287,7 +287,8 @@ def beam_four_modes() -> list[str]:
         j = curve.jump()
         f_jump, before, after = (j.frequency_hz, j.from_m, j.to_m) if j else (np.nan,) * 3
         lines.append(f"  sweep {label:4s} ({sw.periods} cycles, {sw.rate_hz_per_s:.3g} Hz/s): highest "
-                     f"{curve.amplitude_m.max() * 1e3:.3f} mm at {curve.frequency_hz[np.argmax(curve.amplitude_m)]:.4f} Hz; "
+                     f"{curve.amplitude_m.max() * 1e3:.3f} mm "
+                     f"at {curve.frequency_hz[np.argmax(curve.amplitude_m)]:.4f} Hz; "
                      f"jump at {f_jump:.4f} Hz, {before * 1e3:.3f} -> {after * 1e3:.3f} mm")
     lines.append(f"  sweeps up and down: {seconds:.1f} s")
     return lines

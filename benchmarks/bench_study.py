@@ -11,8 +11,9 @@ cases: everything that is not computing a case -- scheduling, serialisation, the
 writing the store, idle workers at the end -- and its percentage is of the workers' compute
 time per case.  "CPU share" is the workers' CPU time over (wall time x workers): below 1
 when other processes take the cores, which no scheduler can hide; "CPU ms/case" is the
-CPU time per case, which Dask should not raise.  Each figure is the best of ``REPEATS`` runs: the machine may be shared.  Targets: two workers >= 1.8 x one worker;
-overhead < 5 % of the work at the default batch size.
+CPU time per case, which Dask should not raise.  Each figure is the best of ``REPEATS`` runs:
+the machine may be shared.  Targets: two workers >= 1.8 x one worker; overhead < 5 % of the
+work at the default batch size.
 """
 
 from __future__ import annotations
@@ -129,7 +130,9 @@ def main():
             label = f"Dask, {workers} worker{'s' if workers > 1 else ''}" + (" (all)" if workers == cores else "")
             ratio = f"{rate / rates[1]:11.2f}" if 1 in rates else ""
             print(f"{label:32s} {b:5d} {wall:7.2f} {rate:8.1f} {serial / wall:9.2f} {ratio} "
-                  f"{overhead * 1e3:10.2f} ms {100 * overhead / work:9.1f} % {run.cpu_seconds / (wall * workers):9.2f} {1e3 * run.cpu_seconds / n:11.1f}   (cluster start {startup:.1f} s, store {create:.2f} s)")
+                  f"{overhead * 1e3:10.2f} ms {100 * overhead / work:9.1f} % "
+                  f"{run.cpu_seconds / (wall * workers):9.2f} {1e3 * run.cpu_seconds / n:11.1f}   "
+                  f"(cluster start {startup:.1f} s, store {create:.2f} s)")
     speedup = rates.get(2, float("nan")) / rates[1]
     print(f"two workers / one worker: {speedup:.2f} (target >= 1.8)")
 

@@ -15,9 +15,9 @@ from contextlib import contextmanager
 import pytest
 
 hypothesis = pytest.importorskip("hypothesis")
+from click.testing import CliRunner  # noqa: E402
 from hypothesis import HealthCheck, given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
-from click.testing import CliRunner  # noqa: E402
 
 from piezobeam.cli.main import cli  # noqa: E402
 from piezobeam.system import default_system, dumps  # noqa: E402
@@ -75,7 +75,7 @@ def system_files(draw):
     elif kind == "scale":  # a valid system unlike the paper's: every length scaled
         factor = draw(st.sampled_from([0.1, 0.5, 2.0, 10.0]))
         for key in ("length", "width", "thickness", "start", "point"):
-            lines = [re.sub(rf"\b{key} = ([-+0-9.e]+)", lambda m: f"{key} = {float(m.group(1)) * factor!r}", line)
+            lines = [re.sub(rf"\b{key} = ([-+0-9.e]+)", lambda m: f"{key} = {float(m.group(1)) * factor!r}", line)  # noqa: B023 - re.sub calls it here
                      for line in lines]
     elif kind == "supports":
         for side in ("left", "right"):

@@ -231,8 +231,8 @@ def test_hostile_lengths_and_moduli_fail_fast(tmp_path, value, match):
 
 
 def test_modal_bracketing_is_bounded():
-    from piezobeam.modal import exact_modes_of_segments
     from piezobeam.errors import SolverError
+    from piezobeam.modal import exact_modes_of_segments
 
     # a beam whose stiffness underflows: the count never grows; the search stops with an error
     with pytest.raises((SolverError, ConfigError)):

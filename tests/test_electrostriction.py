@@ -11,10 +11,14 @@ from piezobeam.errors import ConfigError
 from piezobeam.integrate import simulate
 from piezobeam.mhb.models.ritz import ritz_model
 from piezobeam.rom import reduced_model
-from piezobeam.rom.electrostriction import (linear_electrostrictive_response, periodic_state,
-                                             rival_coefficient, with_electrostriction)
+from piezobeam.rom.electrostriction import (
+    linear_electrostrictive_response,
+    periodic_state,
+    rival_coefficient,
+    with_electrostriction,
+)
 from piezobeam.system import default_system, load, section_at
-from piezobeam.system.files import loads, dumps
+from piezobeam.system.files import dumps, loads
 
 M31 = -2e-17  # m^2/V^2
 SHIFTED = load("examples/shifted.toml")

@@ -74,16 +74,21 @@ def exact_harmonic(system, omega, x, voltage=1.0):
         return {"clamped": (0, 1), "pinned": (0, 2), "sliding": (1, 3), "free": (2, 3)}[bc]
 
     for k in end(system.beam.left, 0, 0.0):
-        rows.append(row(0, 0.0, k)); rhs.append(0.0)
+        rows.append(row(0, 0.0, k))
+        rhs.append(0.0)
     for i in range(n - 1):
         h = segs[i].length
         for k in (0, 1):
-            rows.append(row(i, h, k) - row(i + 1, 0.0, k)); rhs.append(0.0)
+            rows.append(row(i, h, k) - row(i + 1, 0.0, k))
+            rhs.append(0.0)
         g = [segs[j].section.moment_law[0, 1] * voltage for j in (i, i + 1)]
-        rows.append(row(i, h, 2, stiff(i)) - row(i + 1, 0.0, 2, stiff(i + 1))); rhs.append(g[1] - g[0])
-        rows.append(row(i, h, 3, stiff(i)) - row(i + 1, 0.0, 3, stiff(i + 1))); rhs.append(0.0)
+        rows.append(row(i, h, 2, stiff(i)) - row(i + 1, 0.0, 2, stiff(i + 1)))
+        rhs.append(g[1] - g[0])
+        rows.append(row(i, h, 3, stiff(i)) - row(i + 1, 0.0, 3, stiff(i + 1)))
+        rhs.append(0.0)
     for k in end(system.beam.right, n - 1, segs[-1].length):
-        rows.append(row(n - 1, segs[-1].length, k)); rhs.append(0.0)
+        rows.append(row(n - 1, segs[-1].length, k))
+        rhs.append(0.0)
     c = np.linalg.solve(np.array(rows), np.array(rhs, complex))
     i = np.clip(np.searchsorted([s.x1 for s in segs], x), 0, n - 1)
     return np.array([c[4 * j: 4 * j + 4] @ basis(j, xx - segs[j].x0, 0) for j, xx in zip(i, x)])

@@ -106,7 +106,8 @@ def test_paper_mesh_steady_state_against_the_mesh_converged_balance(paper_respon
     amplitudes = []
     for k in (1, 2, 4):
         model = FEModel(system, build_mesh(system, patch_elements=3 * k, other_elements=10 * k))
-        amplitudes.append(harmonic_balance(model, omega=2 * np.pi * F_TEST, voltage=U_TEST, harmonics=5).amplitude(X_OUT))
+        steady = harmonic_balance(model, omega=2 * np.pi * F_TEST, voltage=U_TEST, harmonics=5)
+        amplitudes.append(steady.amplitude(X_OUT))
     a1, a2, a4 = amplitudes
     assert 12 < (a1 - a2) / (a2 - a4) < 20
     limit = (16 * a4 - a2) / 15
@@ -127,7 +128,8 @@ def test_the_test_point_is_single_valued(paper_model):
 
 
 def test_past_the_peak_of_the_moment_curvature_law_the_integration_reports_why(paper_model):
-    r = fe_response(paper_model, frequency_hz=15.58, voltage=100.0, point=X_OUT, richardson=False, periods=3, start="linear")
+    r = fe_response(paper_model, frequency_hz=15.58, voltage=100.0, point=X_OUT, richardson=False, periods=3,
+                    start="linear")
     assert not r.success and np.isnan(r.amplitude_m)
     assert "past its peak" in r.message
 

@@ -68,7 +68,8 @@ def test_too_coarse_a_step_is_refused_with_the_steps_needed(model, f1, converged
     omega = 2 * np.pi * f1
     assert need == steps_for_error(model, omega=omega, point=X_OUT, target=0.05, start=9)
     # from there on the closed form stays below 5 % ...
-    assert all(time_step_error(model, omega=omega, point=X_OUT, steps_per_period=n) <= 0.05 for n in range(need, 4 * need, 7))
+    assert all(time_step_error(model, omega=omega, point=X_OUT, steps_per_period=n) <= 0.05
+               for n in range(need, 4 * need, 7))
     # ... and so does the run itself, against the converged one
     r = fe_response(model, frequency_hz=f1, voltage=VOLTAGE, point=X_OUT, steps_per_period=need)
     assert r.success and abs(r.amplitude_m / converged.amplitude_m - 1) < 0.05

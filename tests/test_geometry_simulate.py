@@ -8,7 +8,6 @@ piezobeam.geometry.orbit)."""
 import json
 from dataclasses import replace
 
-import numpy as np
 import pytest
 
 from piezobeam.cli.main import main

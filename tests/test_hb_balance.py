@@ -5,8 +5,13 @@ import pytest
 import sympy as sp
 
 from piezobeam.errors import PiezobeamError
-from piezobeam.hb import (SingleModeOscillator, balance_polynomial, balance_residual,
-                          harmonic_balance, paper_eq32_coefficients)
+from piezobeam.hb import (
+    SingleModeOscillator,
+    balance_polynomial,
+    balance_residual,
+    harmonic_balance,
+    paper_eq32_coefficients,
+)
 from piezobeam.rom import ReducedModel
 
 
@@ -73,7 +78,8 @@ def test_linear_limit_is_exact():
     voltage = np.array([0.5, 1.0, 10.0])
     r = harmonic_balance(osc, omega=omega, voltage=voltage)
     assert r.modal_amplitude.shape == (101, 3, 5) and np.all(r.count == 1) and r.success
-    np.testing.assert_allclose(r.modal_amplitude[..., 0], osc.linear_amplitude(omega=omega, voltage=voltage), rtol=1e-13)
+    np.testing.assert_allclose(r.modal_amplitude[..., 0], osc.linear_amplitude(omega=omega, voltage=voltage),
+                               rtol=1e-13)
     # p = A cos(Omega t - phi) with f U0 < 0: phase lag of the linear receptance plus pi
     lag = np.arctan2(osc.d * omega, osc.c - osc.m * omega**2) * np.ones_like(voltage)
     np.testing.assert_allclose(np.cos(r.phase[..., 0] - lag), -1.0, atol=1e-12)
@@ -200,4 +206,5 @@ def test_curve_function_is_the_expanded_polynomial_31():
     for i in range(omega.size):
         for a in states.modal_amplitude[i][np.isfinite(states.modal_amplitude[i])]:
             # against its constant term a_0 = -(f U0)^4
-            assert abs(curve_function(osc, voltage[i], a * a, omega_squared=omega[i] ** 2)) <= 1e-9 * (osc.f * voltage[i]) ** 4
+            assert (abs(curve_function(osc, voltage[i], a * a, omega_squared=omega[i] ** 2))
+                    <= 1e-9 * (osc.f * voltage[i]) ** 4)

@@ -5,8 +5,14 @@ import pytest
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
-from piezobeam.hb import (SingleModeOscillator, backbone, balance_polynomial, free_backbone,
-                          frequency_response, harmonic_balance)
+from piezobeam.hb import (
+    SingleModeOscillator,
+    backbone,
+    balance_polynomial,
+    free_backbone,
+    frequency_response,
+    harmonic_balance,
+)
 
 HARD = SingleModeOscillator(m=1.0, d=0.02, c=1.0, eps1=0.1, f=1.0)
 SOFT = SingleModeOscillator(m=2.0, d=0.03, c=3.0, eps1=-0.2, f=0.5)
@@ -73,7 +79,7 @@ def _nayfeh_mook_jumps(osc, voltage):
     mu, alpha, K = osc.d / (2 * osc.m), osc.eps1 / osc.m, osc.f * voltage / osc.m
     out = []
     for sign in (-1, 1):
-        def sigma(a):
+        def sigma(a, sign=sign):
             return 3 * alpha * a**2 / (4 * w0) + sign * np.sqrt(9 * alpha**2 * a**4 / (64 * w0**2) - mu**2)
 
         def response(a):

@@ -43,7 +43,8 @@ def test_parametric_case_matches_time_integration(g, omega):
 def test_voltage_curve_inverts_the_solver():
     osc = SingleModeOscillator(m=1.0, d=0.02, c=1.0, eps1=-0.1, f=1.0, g=0.3)
     r = amplitude_vs_voltage(osc, omega=0.97, voltages=np.linspace(0.0, 0.03, 31))
-    U, _ = voltage_curve(osc, omega=0.97, amplitudes=r.states.modal_amplitude[np.isfinite(r.states.modal_amplitude)])
-    expected = np.broadcast_to(r.voltage[:, None], r.states.modal_amplitude.shape)[np.isfinite(r.states.modal_amplitude)]
+    finite = np.isfinite(r.states.modal_amplitude)
+    U, _ = voltage_curve(osc, omega=0.97, amplitudes=r.states.modal_amplitude[finite])
+    expected = np.broadcast_to(r.voltage[:, None], r.states.modal_amplitude.shape)[finite]
     np.testing.assert_allclose(U, expected, rtol=1e-9, atol=1e-15)
     assert r.states.count.max() == 3  # the S-shaped amplitude-voltage curve

@@ -4,7 +4,7 @@ against closed forms (Duffing) and against slow time-integrated sweeps of the sa
 import numpy as np
 import pytest
 
-from piezobeam.hb import SingleModeOscillator, frequency_response, free_backbone, harmonic_balance
+from piezobeam.hb import SingleModeOscillator, free_backbone, frequency_response, harmonic_balance
 from piezobeam.hb.path import resonance_peaks, sweep_path
 from piezobeam.hb.slowflow import settle
 
@@ -25,7 +25,8 @@ def test_softening_duffing_sweep_down_passes_the_top_on_the_backbone_and_jumps_d
     assert jump.to_modal_amplitude == pytest.approx(lower, rel=1e-6)  # only one state is left there
     # the sweep up meets the other fold and jumps up onto the upper branch
     (up_jump,) = r.up.jumps
-    assert up_jump.direction == "up" and up_jump.omega > jump.omega and r.up.peak_modal_amplitude < down.peak_modal_amplitude
+    assert (up_jump.direction == "up" and up_jump.omega > jump.omega
+            and r.up.peak_modal_amplitude < down.peak_modal_amplitude)
 
 
 def test_slow_flow_reaches_each_stable_state_from_nearby_and_p_zero_without_drive():
@@ -48,7 +49,8 @@ def test_frf_jumps_land_where_the_slow_flow_goes_not_on_the_nearest_state():
     fr = frequency_response(osc, voltage=u, omega_band=(0.85, 1.05), points=400)
     for path in (r.up, r.down):
         for j in path.jumps:
-            assert any(abs(k.omega - j.omega) < 1e-12 and k.to_modal_amplitude == j.to_modal_amplitude for k in fr.jumps)
+            assert any(abs(k.omega - j.omega) < 1e-12 and k.to_modal_amplitude == j.to_modal_amplitude
+                       for k in fr.jumps)
             # the landing state is stable and lies just past the fold
             past = j.omega * (1 + 1e-4 if j.sweep == "up" else 1 - 1e-4)
             st = harmonic_balance(osc, omega=past, voltage=u)
@@ -90,7 +92,7 @@ def test_reported_peaks_and_jumps_agree_with_a_slow_time_integrated_sweep(paper,
         order = np.argsort(f_hz)
 
         def hb_at(f):
-            return phi * np.interp(f, f_hz[order], path.modal_amplitude[order])
+            return phi * np.interp(f, f_hz[order], path.modal_amplitude[order])  # noqa: B023 - used in this iteration only
 
         # the resonance peak: the largest quasi-steady amplitude of the sweep.  At a top or a
         # fold it does not depend on the rate; just after a jump up (the landing) a sweep of
@@ -146,7 +148,8 @@ def test_consistent_reading_of_table2_runs_away_along_the_backbone(paper):
     phi = abs(m.shape_at_point)
     for f_hz, expected_mm in ((15.0, 63.7), (14.0, 97.5)):
         st = harmonic_balance(m.oscillator, omega=2 * np.pi * f_hz, voltage=100.0)
-        assert phi * np.nanmax(np.where(st.stable, st.modal_amplitude, np.nan)) * 1e3 == pytest.approx(expected_mm, abs=0.1)
+        assert (phi * np.nanmax(np.where(st.stable, st.modal_amplitude, np.nan)) * 1e3
+                == pytest.approx(expected_mm, abs=0.1))
     down = sweep_path(m.oscillator, voltage=100.0, omega_band=(2 * np.pi * 8.0, 2 * np.pi * 15.8), direction="down",
                       points=800)
     assert down.success and not down.jumps

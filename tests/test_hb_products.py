@@ -4,8 +4,15 @@ import matplotlib
 import numpy as np
 import pytest
 
-from piezobeam.hb import (SingleModeOscillator, amplitude_vs_voltage, backbone, balance_residual,
-                          frequency_response, harmonic_balance, phase_of)
+from piezobeam.hb import (
+    SingleModeOscillator,
+    amplitude_vs_voltage,
+    backbone,
+    balance_residual,
+    frequency_response,
+    harmonic_balance,
+    phase_of,
+)
 
 SOFT = SingleModeOscillator(m=1.0, d=0.02, c=1.0, eps1=-0.1, f=1.0, g=0.05)
 
@@ -37,7 +44,7 @@ def test_frequency_response_curve_solves_the_balance_and_matches_the_grid():
     # every grid state lies on the curve, with the same stability
     st = frf.states
     for i in range(0, 300, 7):
-        for A_i, s_i in zip(st.modal_amplitude[i][: st.count[i]], st.stable[i][: st.count[i]]):
+        for A_i, _s_i in zip(st.modal_amplitude[i][: st.count[i]], st.stable[i][: st.count[i]]):
             w = frf.curve_omega.ravel()
             j = np.nanargmin(np.abs(w - st.omega[i]) / st.omega[i] + np.abs(np.tile(A, 2) - A_i) / A_i)
             assert abs(w[j] / st.omega[i] - 1) < 2e-3

@@ -60,7 +60,8 @@ def test_table_2_d31_1_in_a_shifted_layout_gives_only_unstable_states():
     assert not res.success and not score.success and "unstable" in score.message
     from piezobeam.results import SolverResult, Status
 
-    assert isinstance(res, SolverResult) and res.status is Status.NO_SOLUTION and res.to_dict()["status"] == "no_solution"
+    assert (isinstance(res, SolverResult) and res.status is Status.NO_SOLUTION
+            and res.to_dict()["status"] == "no_solution")
     assert "failed: shifted" in explain(res) and res.best["d31_1"] is None
     with pytest.warns(DeprecationWarning, match="explain"):
         assert res.summary() == explain(res)  # the old name still reads
@@ -81,8 +82,8 @@ def test_predicted_harmonics_agree_with_time_integration_of_a_shifted_layout():
     variant = layout(with_value(with_value(system, "PIC151", "d31_1", PLAUSIBLE["d31_1"]), "PIC151",
                                 "youngs_modulus_1", PLAUSIBLE["youngs_modulus_1"]), cand)
     rom = reduced_model(variant, modes=[0], modal=exact_modes(variant, 1))
-    sim = simulate(rom, point=0.37, frequency_hz=0.995 * score.natural_frequency_hz, voltage=80.0, tol=1e-10, harmonics=3,
-                   initial=None)
+    sim = simulate(rom, point=0.37, frequency_hz=0.995 * score.natural_frequency_hz, voltage=80.0, tol=1e-10,
+                   harmonics=3, initial=None)
     h = sim.harmonics
     mean_amp, first, second, third = abs(score.prediction[1]), *score.prediction[[0, 2, 3]]
     assert first == pytest.approx(h[1], rel=1e-6)

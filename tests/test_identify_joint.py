@@ -158,7 +158,8 @@ def test_round_trip_from_time_records_of_an_asymmetric_layout(tmp_path):
     f1 = modal.frequencies_hz[0]
     F, U = np.meshgrid([0.99 * f1, 1.01 * f1], np.linspace(20, 100, 5), indexing="ij")
     recs = simulated_records(reduced_model(asym, modes=(0, 1, 2, 3), modal=modal), point=0.37,
-                             frequency_hz=F.ravel(), voltage=U.ravel(), duration_s=20.0, sample_rate_hz=4000, noise_m=1e-6, seed=3)
+                             frequency_hz=F.ravel(), voltage=U.ravel(), duration_s=20.0, sample_rate_hz=4000,
+                             noise_m=1e-6, seed=3)
     table = extract_harmonics(recs, harmonics=3)
     assert table.success and np.all(table.periods_discarded > 10)  # a transient was discarded
     table.to_csv(tmp_path / "one-sided.csv")
@@ -181,7 +182,8 @@ def test_round_trip_from_time_records_of_an_asymmetric_layout(tmp_path):
     experiments, _ = read_manifest(tmp_path / "m.toml")
     single = fit_experiments([replace(experiments[0], modes=(1,))], shared=list(WEAK), separate=["alpha"])
     assert not single.consistent  # the mean and 2 Omega of the higher modes' static response are missing
-    assert abs(out["parameters"]["alpha[one-sided]"]["value"] - 2.0) < 3 * out["parameters"]["alpha[one-sided]"]["stderr"]
+    assert (abs(out["parameters"]["alpha[one-sided]"]["value"] - 2.0)
+            < 3 * out["parameters"]["alpha[one-sided]"]["stderr"])
     # the design, at the weak-field values: the one-sided layout determines d31^(1); the
     # symmetric one sees it only through E_c^(1) d31^(1) in gamma2, its interval includes zero
     rec = ("amplitude", "phase", "mean", "2", "3")
@@ -195,9 +197,9 @@ def test_round_trip_from_time_records_of_an_asymmetric_layout(tmp_path):
 
 def test_read_harmonics_of_a_records_table(tmp_path):
     # the table piezobeam harmonics writes reads back with every column
+    from piezobeam.integrate.examples import single_mode
     from piezobeam.records import extract_harmonics
     from piezobeam.records.synthetic import simulated_records
-    from piezobeam.integrate.examples import single_mode
 
     recs = simulated_records(single_mode(d=0.5, c=(2 * np.pi * 5) ** 2, eps1=1e3), point=0.0,
                              frequency_hz=[4.0, 4.5], voltage=1.0, duration_s=8.0, sample_rate_hz=500, noise_m=1e-6)

@@ -53,7 +53,8 @@ def test_default_steps_resolve_a_lightly_damped_resonance():
     model = single_mode(d=0.002, c=1.0, f=1.0, eps1=-2e-3)
     kw = dict(tol=1e-10, periods=20000)
     coarse = simulate(model, point=0.0, frequency_hz=0.159, voltage=1e-3, **kw)
-    fine = simulate(model, point=0.0, frequency_hz=0.159, voltage=1e-3, steps_per_period=2 * coarse.steps_per_period, **kw)
+    fine = simulate(model, point=0.0, frequency_hz=0.159, voltage=1e-3,
+                    steps_per_period=2 * coarse.steps_per_period, **kw)
     assert coarse.settled and fine.settled
     assert abs(coarse.amplitude_m / fine.amplitude_m - 1) < 1e-6
 

@@ -22,7 +22,8 @@ def test_one_mode_agrees_with_harmonic_balance(paper_four):
     one = paper_four.restrict([0])
     f_hz, volts = 15.45, np.array([10.0, 50.0, 100.0])
     phi = one.shape_values(np.array([X]))[0, 0]
-    hb = harmonic_balance(SingleModeOscillator.from_model(one), omega=2 * np.pi * f_hz, voltage=volts, shape_at_point=phi)
+    hb = harmonic_balance(SingleModeOscillator.from_model(one), omega=2 * np.pi * f_hz, voltage=volts,
+                          shape_at_point=phi)
     assert np.all(hb.count == 1)
     r = simulate(one, point=X, frequency_hz=f_hz, voltage=volts)
     assert r.settled.all()
@@ -44,6 +45,7 @@ def test_four_coupled_modes_agree_with_one_near_the_first_resonance(paper_four):
 def test_shifted_patches_show_even_harmonics():
     """Section 7: patches shifted against each other make E1 and gamma1 act, so 2 Omega appears."""
     sym = simulate(reduced_model(default_system(), modes=(0,)), point=X, frequency_hz=15.5, voltage=50.0, tol=1e-9)
-    shifted = simulate(reduced_model(load("examples/shifted.toml"), modes=(0,)), point=X, frequency_hz=15.5, voltage=50.0, tol=1e-9)
+    shifted = simulate(reduced_model(load("examples/shifted.toml"), modes=(0,)), point=X, frequency_hz=15.5,
+                       voltage=50.0, tol=1e-9)
     assert sym.harmonics[2] < 1e-6 * sym.amplitude_m
     assert shifted.harmonics[2] > 1e3 * sym.harmonics[2]

@@ -73,7 +73,8 @@ def test_quadratic_stiffness_second_harmonic_matches_perturbation_theory():
 def test_spectrum_over_several_periods_equals_one_period():
     kw = dict(tol=1e-12, periods=4000)
     one = simulate(single_mode(d=0.15, eps1=0.5, q=0.3), point=0.0, frequency_hz=F_HZ, voltage=1.0, **kw)
-    four = simulate(single_mode(d=0.15, eps1=0.5, q=0.3), point=0.0, frequency_hz=F_HZ, voltage=1.0, spectrum_periods=4, **kw)
+    four = simulate(single_mode(d=0.15, eps1=0.5, q=0.3), point=0.0, frequency_hz=F_HZ, voltage=1.0,
+                    spectrum_periods=4, **kw)
     assert four.periods_used == one.periods_used + 3
     np.testing.assert_allclose(four.harmonics, one.harmonics, rtol=1e-8, atol=1e-12 * one.amplitude_m)
 

@@ -12,7 +12,8 @@ def test_same_steady_state_in_fewer_periods():
     model = reduced_model(default_system(), modes=range(3))
     f, U = 15.5, np.array([5.0, 40.0, 90.0])
     rest = simulate(model, point=0.37, frequency_hz=f, voltage=U, tol=1e-8)
-    hb = simulate(model, point=0.37, frequency_hz=f, voltage=U, tol=1e-8, initial=harmonic_balance_start(model, frequency_hz=f, voltage=U))
+    hb = simulate(model, point=0.37, frequency_hz=f, voltage=U, tol=1e-8,
+                  initial=harmonic_balance_start(model, frequency_hz=f, voltage=U))
     assert rest.settled.all() and hb.settled.all()
     np.testing.assert_allclose(hb.amplitude_m, rest.amplitude_m, rtol=1e-5)
     assert np.all(hb.periods_used < rest.periods_used)

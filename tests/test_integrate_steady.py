@@ -41,7 +41,8 @@ def hb_amplitudes(omega):
 
 def test_single_branch_steady_state_is_independent_of_initial_conditions():
     omega = 0.8
-    r = simulate(DUFFING, point=0.0, frequency_hz=omega / (2 * np.pi), voltage=FORCE, initial=[[0.0, 0.0], [3.0, 0.0], [-1.0, 2.0]])
+    r = simulate(DUFFING, point=0.0, frequency_hz=omega / (2 * np.pi), voltage=FORCE,
+                 initial=[[0.0, 0.0], [3.0, 0.0], [-1.0, 2.0]])
     assert hb_amplitudes(omega).size == 1
     assert r.shape == (3,) and r.settled.all()
     np.testing.assert_allclose(r.amplitude_m, r.amplitude_m[0], rtol=5e-6)
@@ -167,7 +168,8 @@ def test_batch_runs_are_independent_and_chunking_is_exact():
     batch = simulate(DUFFING, point=0.0, frequency_hz=f, voltage=FORCE, **kw)
     alone = simulate(DUFFING, point=0.0, frequency_hz=f[1], voltage=FORCE, **kw)
     calls = []
-    chunked = simulate(DUFFING, point=0.0, frequency_hz=f, voltage=FORCE, progress=lambda done, total: calls.append((done, total)), **kw)
+    chunked = simulate(DUFFING, point=0.0, frequency_hz=f, voltage=FORCE,
+                       progress=lambda done, total: calls.append((done, total)), **kw)
     assert batch.amplitude_m[1] == alone.amplitude_m
     np.testing.assert_array_equal(chunked.final_state, batch.final_state)
     np.testing.assert_array_equal(chunked.periods_used, batch.periods_used)

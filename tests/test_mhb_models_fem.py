@@ -45,7 +45,7 @@ def test_force_is_the_gradient_of_the_enthalpy(fe):
     q, u = _states(fe, count=2)
     h = 1e-7 * np.abs(q).max()
     for qi, ui in zip(q, u):
-        def potential(x):
+        def potential(x, ui=ui):
             return fe.enthalpy(x, ui) - 0.5 * x @ (fe.stiffness @ x)
         grad = np.array([(potential(qi + h * e) - potential(qi - h * e)) / (2 * h) for e in np.eye(fe.n)])
         force = model.force(qi[None], np.array([ui]))[0]
@@ -118,7 +118,7 @@ def test_linear_response_agrees_with_ritz():
     omega1 = np.sqrt(rom.stiffness[0, 0] / rom.mass[0, 0])
     for ratio, rel in ((0.5, 3e-3), (0.98, 1e-3), (1.0, 1e-5), (1.02, 1e-3)):
         w = ratio * omega1
-        def amplitude(m):
+        def amplitude(m, w=w):
             dyn = m.stiffness - w**2 * m.mass + 1j * w * m.damping
             dyn = dyn.toarray() if hasattr(dyn, "toarray") else dyn
             rhs = load_fe if m is fe else load_ritz

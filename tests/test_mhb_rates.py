@@ -14,8 +14,16 @@ import math
 import numpy as np
 import pytest
 
-from piezobeam.mhb import (Balance, PolynomialModel, backbone, frequency_response, orbit_start, periodic_orbit,
-                           simulate, voltage_response)
+from piezobeam.mhb import (
+    Balance,
+    PolynomialModel,
+    backbone,
+    frequency_response,
+    orbit_start,
+    periodic_orbit,
+    simulate,
+    voltage_response,
+)
 from piezobeam.mhb.hill import floquet_exponents, multipliers
 
 ZETA, GAMMA, P = 0.05, 0.1, 0.18
@@ -169,7 +177,7 @@ def test_cubic_damping_amplitude_multipliers_and_energy_per_cycle(cubic_damping_
     results = _orbit_checks(model, path, picks, 1.0)
     assert [bool(path.stable[i]) for i in picks] == [True, False, True, True]
     fine = np.linspace(0, 2 * np.pi, 64, endpoint=False)               # exact for degree 4 H = 28
-    for i, omega, state, mu, run in results:
+    for i, omega, _state, _mu, run in results:
         c = path.coefficients[i, :, 0]
         k = np.arange(1, path.harmonics + 1)
         v = omega * (np.cos(np.outer(fine, k)) @ (k * c[2::2]) - np.sin(np.outer(fine, k)) @ (k * c[1::2]))

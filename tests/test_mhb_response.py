@@ -33,7 +33,8 @@ def test_json_has_the_documented_keys(frf):
     assert len(point["harmonics_m"]) == frf.harmonics + 1 and point["amplitude_m"] == point["harmonics_m"][1]
     assert [set(b) for b in data["bifurcations"]] == [{"kind", "frequency_hz", "voltage_v", "amplitude_m"}] * 2
     assert data["bifurcations"][0]["kind"] == "fold" and data["ending"] == "completed"
-    assert data["status"] == "completed" and data["result_status"] == "success" and all(data[k] == v for k, v in frf.counters.items())
+    assert (data["status"] == "completed" and data["result_status"] == "success"
+            and all(data[k] == v for k, v in frf.counters.items()))
     # the peak of a signal is at least its fundamental and at most the sum of its harmonics
     for p in data["path"]:
         assert p["amplitude_m"] <= p["peak_m"] * (1 + 1e-12) <= sum(p["harmonics_m"]) * (1 + 1e-12)

@@ -13,8 +13,7 @@ import numpy as np
 import pytest
 
 from piezobeam.fem import FEModel
-from piezobeam.mhb import Balance, PolynomialModel, frequency_response
-from piezobeam.mhb import hill
+from piezobeam.mhb import Balance, PolynomialModel, frequency_response, hill
 from piezobeam.mhb.hill import GROWTH_TOLERANCE, floquet_exponents
 from piezobeam.mhb.models import fem_model
 from piezobeam.system import default_system

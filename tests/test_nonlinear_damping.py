@@ -13,7 +13,7 @@ from piezobeam.hb import SingleModeOscillator, harmonic_balance, mode_oscillator
 from piezobeam.integrate import simulate
 from piezobeam.mhb.models.ritz import ritz_model
 from piezobeam.rom import reduced_model
-from piezobeam.system import default_system, load, section_at
+from piezobeam.system import default_system, section_at
 from piezobeam.system.files import dumps, loads
 
 Z2, Z3 = 3e11, 1e10  # Pa s, Pa s^3

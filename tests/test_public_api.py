@@ -15,4 +15,4 @@ def test_exported_name_resolves(name):
 
 def test_unknown_name_raises():
     with pytest.raises(AttributeError):
-        piezobeam.no_such_thing
+        _ = piezobeam.no_such_thing

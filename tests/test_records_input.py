@@ -11,7 +11,7 @@ from scipy.integrate import solve_ivp
 from piezobeam.cli.main import main
 from piezobeam.errors import DataError
 from piezobeam.identify.data import read_measurements
-from piezobeam.records import Record, extract_harmonics, read_records, write_record
+from piezobeam.records import Record, extract_harmonics, read_records
 
 F0, ZETA = 10.0, 0.08          # natural frequency Hz, damping ratio of the test oscillator
 W0 = 2 * np.pi * F0
@@ -29,7 +29,7 @@ def stepped(steps, rate=2000.0, noise=0.0, seed=0):
     for (t0, t1, u0, f) in steps:
         w = 2 * np.pi * f
         t = np.arange(int(round(t0 * rate)), int(round(t1 * rate))) / rate
-        sol = solve_ivp(lambda s, z: [z[1], u0 * np.cos(w * s) - 2 * ZETA * W0 * z[1] - W0**2 * z[0]],
+        sol = solve_ivp(lambda s, z, u0=u0, w=w: [z[1], u0 * np.cos(w * s) - 2 * ZETA * W0 * z[1] - W0**2 * z[0]],
                         (t0, t1), y, t_eval=t, method="DOP853", rtol=1e-11, atol=1e-14, dense_output=True)
         y = sol.sol(t1)
         t_all.append(t)

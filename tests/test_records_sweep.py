@@ -65,7 +65,8 @@ def test_sweep_harmonics_jump_against_the_slow_sweep(direction):
     got = 2 * np.pi * s.jump_hz[0]
     if direction == "up":
         assert fold < got < 1.01 * fold
-        assert 0.95 * ref.up.peak_modal_amplitude < s.peak_m[0] < ref.up.peak_modal_amplitude  # the rate lowers the peak
+        # the rate lowers the peak
+        assert 0.95 * ref.up.peak_modal_amplitude < s.peak_m[0] < ref.up.peak_modal_amplitude
     else:
         assert abs(got / fold - 1) < 0.015
     obs = s.observation(jump_se_hz=0.01)

@@ -37,7 +37,8 @@ def test_mass_loaded_transcendental(rod, ratio):
     """Fixed at 0, a mass m_tip at L: beta tan beta = m_rod / m_tip."""
     r = _mechanical(rod, left="fixed", right="mass", right_mass=rod.mass / ratio)
     modes = rod_modes(r, n=3)
-    f = lambda b: b * np.tan(b) - ratio
+    def f(b):
+        return b * np.tan(b) - ratio
     ref = [brentq(f, k * np.pi + 1e-12, k * np.pi + np.pi / 2 - 1e-12) for k in range(3)]
     np.testing.assert_allclose(modes.lam, ref, rtol=1e-11)
 

@@ -65,7 +65,8 @@ def test_single_mode_cubic_against_adaptive_quadrature():
     system = default_system().with_convention("consistent")
     rom = reduced_model(system, modes=(1,))
     seg = [s for s in segments(system) if s.section.is_active][0]
-    phi2 = lambda x: rom.shape_values(np.array([x]), 2)[0, 0]
+    def phi2(x):
+        return rom.shape_values(np.array([x]), 2)[0, 0]
     ref = quad(lambda x: phi2(x) ** 4, seg.x0, seg.x1, epsabs=0, epsrel=1e-12)[0]
     mat = system.material("PIC151")
     coef = 2 / 5 * mat.youngs_modulus_2 * 0.025 * (0.0025**5 - 0.0015**5)  # 8 a3 of eq. (17)

@@ -59,7 +59,8 @@ def test_a_distribution_without_positive_width_is_named(table, key):
 
 def test_other_bad_keys_are_named():
     assert "design.method" in error('[[inputs]]\npath = "damping.alpha"\nvalues = [1]', design='method = "x"')
-    assert "outputs[0].kind" in error('[[inputs]]\npath = "damping.alpha"\nvalues = [1]', outputs='[[outputs]]\nkind = "x"')
+    assert "outputs[0].kind" in error('[[inputs]]\npath = "damping.alpha"\nvalues = [1]',
+                                      outputs='[[outputs]]\nkind = "x"')
     assert "outputs[0].voltage: missing" in error('[[inputs]]\npath = "damping.alpha"\nvalues = [1]',
                                                    outputs='[[outputs]]\nkind = "response"\nfrequency_hz = 15')
     assert "inputs[0].count" in error('[[inputs]]\npath = "damping.alpha"\nlower = 0\nupper = 1')

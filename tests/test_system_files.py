@@ -1,6 +1,5 @@
 """System files: parsing, units, the embedded default, and every bad input named."""
 
-import math
 import textwrap
 
 import pytest

@@ -6,8 +6,17 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from piezobeam.system import (CONSISTENT, PAPER, Beam, Damping, Material, Patch, PiezoBeam,
-                              default_system, paper_to_consistent, section_at, segments)
+from piezobeam.system import (
+    Beam,
+    Damping,
+    Material,
+    Patch,
+    PiezoBeam,
+    default_system,
+    paper_to_consistent,
+    section_at,
+    segments,
+)
 
 PIC = Material("P", 7790.0, 6.67e10, -2.1e-10, 3.1e9, -1.4e18, -3.7e-8, -0.036, 2.1e-8)
 
