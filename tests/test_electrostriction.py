@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from piezobeam.errors import ConfigError
+from piezobeam.errors import ConfigError, PiezobeamError
 from piezobeam.integrate import simulate
 from piezobeam.mhb.models.ritz import ritz_model
 from piezobeam.rom import reduced_model
@@ -117,6 +117,82 @@ def test_rival_coefficient_is_checked_and_symmetric_in_size():
     # far from the E_c^(1)/gamma_1 2 Omega (tiny here), the two roots have nearly equal size
     assert abs(lo + hi) <= 0.05 * hi
     assert r.to_dict()["coefficients_m2_per_V2"] == [lo, hi]
+
+
+def test_rival_coefficient_against_time_integration_and_the_closed_form():
+    """RK4 at each coefficient gives |w_2| = |w_3| at the point; the slope d|w_2|/d|M_31| is
+    that of the linear closed form K(2 Omega)^-1 F_E U0^2 / 2 (linear in M_31), up to the
+    coupling of 2 Omega with the fundamental through the quadratic terms."""
+    f, U = 15.5268, 10.0
+    r = rival_coefficient(SHIFTED, frequency_hz=f, voltage=U)
+    assert r.success, r.message
+    assert r.counters == {"evaluations": 5, "iterations": r.iterations} and r.iterations > 0
+    for m in r.coefficients:
+        rom = reduced_model(with_electrostriction(SHIFTED, m), modes=(0, 1))
+        sim = simulate(rom, point=SHIFTED.default_point, frequency_hz=f, voltage=U, harmonics=4, tol=1e-10)
+        assert sim.success
+        assert sim.harmonics[2] / sim.harmonics[3] == pytest.approx(1.0, abs=1e-3)
+        _, second = linear_electrostrictive_response(rom, SHIFTED.default_point, frequency_hz=f, voltage=U)
+        assert r.second_per_coefficient == pytest.approx(second / abs(m), rel=1e-3)
+        assert r.second_harmonic(m) == pytest.approx(r.third_without, rel=1e-3)
+    # the 2 Omega without electrostriction is far below 3 Omega, so the roots are the
+    # closed form's third / slope to first order in second_without / third_without
+    bound = r.second_without / r.second_per_coefficient
+    np.testing.assert_allclose(np.abs(r.coefficients), r.third_without / r.second_per_coefficient,
+                               atol=1.01 * bound)
+
+
+def test_rival_coefficient_of_the_symmetric_pair_has_no_solution():
+    """The mirrored pair cancels F_E exactly: |w_2| does not depend on M_31 and no coefficient exists."""
+    r = rival_coefficient(default_system(), frequency_hz=15.5, voltage=10.0)
+    assert not r.success and r.balances_converged and r.status.value == "no_solution"
+    assert np.isnan(r.coefficients).all() and r.second_per_coefficient == 0.0
+    assert r.to_dict()["coefficients_m2_per_V2"] == [None, None]
+
+
+def test_spectrum_of_the_linear_electrostrictive_model_is_the_closed_form():
+    """Every other non-linear coefficient zero: the balance's phasors are those of the linear
+    responses to U F cos(Omega t) and U^2 F_E (1 + cos 2 Omega t) / 2, magnitude and phase."""
+    mat = replace(SHIFTED.material("PIC151"), youngs_modulus_1=0.0, youngs_modulus_2=0.0, d31_1=0.0,
+                  d31_2=0.0, electrostriction_31=M31)
+    rom = reduced_model(SHIFTED.with_materials(mat), modes=(0, 1))
+    f, U = 9.0, 100.0
+    s = periodic_state(ritz_model(rom, point=POINT), frequency_hz=f, voltage=U, harmonics=3)
+    assert s.success and s.status.value == "success" and s.counters == {"iterations": s.iterations}
+    phi = rom.shape_values(np.array([POINT]))[:, 0]
+    w = 2 * np.pi * f
+
+    def response(k, force):
+        return phi @ np.linalg.solve(rom.stiffness - (k * w) ** 2 * rom.mass + 1j * k * w * rom.damping, force)
+
+    expected = [response(0, rom.forcing_quadratic * U**2 / 2), response(1, rom.forcing * U),
+                response(2, rom.forcing_quadratic * U**2 / 2)]
+    np.testing.assert_allclose(s.phasors[:3], expected, rtol=1e-9)
+    assert abs(s.phasors[3]) <= 1e-9 * abs(expected[1])
+    np.testing.assert_allclose(s.harmonics[:3], [expected[0].real, abs(expected[1]), abs(expected[2])], rtol=1e-9)
+    np.testing.assert_allclose(s.phase[1:3], np.angle(expected[1:]), atol=1e-9)
+    # w(t) = mean + sum_k harmonics[k] cos(k Omega t + phase[k]) at one instant, against the phasors
+    t = 0.013
+    k = np.arange(s.harmonics.size)
+    direct = np.real(np.sum(s.phasors * np.exp(1j * k * w * t)))
+    assert s.harmonics[0] + np.sum(s.harmonics[1:] * np.cos(k[1:] * w * t + s.phase[1:])) == pytest.approx(direct)
+
+
+def test_electrostriction_functions_refuse_a_positional_frequency():
+    rom = reduced_model(with_electrostriction(SHIFTED, M31), modes=(0,))
+    model = ritz_model(rom, point=POINT)
+    for call in (lambda: periodic_state(model, 15.5, 10.0), lambda: rival_coefficient(SHIFTED, 15.5, 10.0),
+                 lambda: linear_electrostrictive_response(rom, POINT, 15.5, 10.0)):
+        with pytest.raises(PiezobeamError, match=r"frequency_hz= \(Hz\)"):
+            call()
+    # omega= is the same state as frequency_hz=
+    a = periodic_state(model, frequency_hz=15.5, voltage=10.0, harmonics=2)
+    b = periodic_state(model, omega=2 * np.pi * 15.5, voltage=10.0, harmonics=2)
+    np.testing.assert_allclose(b.phasors, a.phasors, rtol=1e-12)
+    for bad, field in (({"frequency_hz": -1.0}, "frequency_hz"), ({"frequency_hz": 15.5, "harmonics": 0}, "harmonics"),
+                       ({"frequency_hz": 15.5, "voltage_steps": 2.5}, "voltage_steps")):
+        with pytest.raises(PiezobeamError, match=field):
+            periodic_state(model, voltage=10.0, **bad)
 
 
 def test_file_key_round_trip_and_errors():

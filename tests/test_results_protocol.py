@@ -185,3 +185,44 @@ def test_sweep_harmonics_follow_the_protocol():
     for e_fast, e_slow in zip(*errors):
         assert 1.8 < e_fast / e_slow < 2.2
     assert errors[0][0] < 2e-4 and errors[0][1] < 4e-3
+
+
+@pytest.fixture(scope="module")
+def electrostriction_results():
+    from piezobeam.mhb.models.ritz import ritz_model
+    from piezobeam.rom import reduced_model
+    from piezobeam.rom.electrostriction import periodic_state, rival_coefficient, with_electrostriction
+    from piezobeam.system import default_system, load
+
+    shifted = load("examples/shifted.toml")
+    model = ritz_model(reduced_model(with_electrostriction(shifted, -2e-17), modes=(0, 1)), point=0.37)
+    return {Status.SUCCESS: [periodic_state(model, frequency_hz=15.5268, voltage=10.0),
+                             rival_coefficient(shifted, frequency_hz=15.5268, voltage=10.0)],
+            Status.NOT_CONVERGED: [periodic_state(model, frequency_hz=15.5268, voltage=10.0, max_iter=1)],
+            Status.NO_SOLUTION: [rival_coefficient(default_system(), frequency_hz=15.5, voltage=10.0)]}
+
+
+def test_electrostriction_results_follow_the_protocol(electrostriction_results):
+    """Spectrum and RivalCoefficient: the protocol, the status of each way they end, to_dict
+    through JSON and back unchanged, and the --json keys they have always had."""
+    from piezobeam.rom.electrostriction import RivalCoefficient
+
+    old_keys = {"Spectrum": {"frequency_hz", "voltage", "harmonics_m", "success", "message", "iterations",
+                             "residual"},
+                "RivalCoefficient": {"coefficients_m2_per_V2", "second_without_m", "third_without_m",
+                                     "second_per_coefficient", "frequency_hz", "voltage", "success", "message",
+                                     "evaluations"}}
+    for status, results in electrostriction_results.items():
+        for result in results:
+            _check(result)
+            assert result.status is status
+            out = result.to_dict()
+            assert json.loads(json.dumps(out, allow_nan=False)) == out
+            assert old_keys[type(result).__name__] | {"status"} <= set(out)
+            assert out["status"] == status.value and out["success"] == (status is Status.SUCCESS)
+            with pytest.raises(AttributeError):
+                result.success = not result.success
+            if isinstance(result, RivalCoefficient):
+                assert out["evaluations"] == result.evaluations == 3 + int(np.isfinite(result.coefficients).sum())
+            else:
+                assert out["harmonics_m"] == result.harmonics.tolist() and len(out["phase_rad"]) == result.harmonics.size
