@@ -20,6 +20,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.linalg import solve_banded
 
+from .._frequency import keyword_arguments
 from .assembly import HALF_BAND
 from .model import FEModel
 from .modes import rigid_mode_count
@@ -28,13 +29,18 @@ __all__ = ["Balance"]
 
 
 class Balance:
-    """The balance of ``model`` at Omega with H harmonics and ``samples`` AFT points.
+    """The balance of ``model`` at ``omega`` (rad/s) with H harmonics and ``samples`` AFT points.
 
     ``frequencies`` are the circular frequencies of harmonics 1..H in the inertia and
     damping terms: h Omega, or (2/dt) tan(h Omega dt / 2) for the Newmark scheme of step dt.
+    Everything after the model is keyword-only, ``Balance(model, omega=, harmonics=,
+    samples=)``, and so is the voltage of the methods (``residual(X, voltage=)``); a positional
+    frequency or voltage raises :class:`~piezobeam.errors.PiezobeamError`.  The check (about a
+    microsecond a call) is nothing beside a band assembly, so Newton calls the public methods.
     """
 
-    def __init__(self, model: FEModel, omega: float, harmonics: int, samples: int, time_step=None):
+    @keyword_arguments(positional=2)
+    def __init__(self, model: FEModel, *, omega: float, harmonics: int, samples: int, time_step=None):
         self.model, self.H, self.n = model, harmonics, model.n
         self.m = m = 2 * harmonics + 1
         h = np.arange(1, harmonics + 1)
@@ -62,9 +68,9 @@ class Balance:
             self.Ld[c, s], self.Ld[s, c] = w, -w
         self.PE = np.einsum("ka,kb->kab", self.P, self.E).reshape(samples, m * m)
         self.PV = np.einsum("ka,kb->kab", self.P, self.V).reshape(samples, m * m)
-        self._band_setup(omega)
+        self._band_setup(omega=omega)
 
-    def _band_setup(self, omega: float):
+    def _band_setup(self, *, omega: float):
         asm, m = self.model.assembler, self.m
         rows = asm._rows[:, None, None] * m + np.arange(m)[:, None]
         cols = asm._cols[:, None, None] * m + np.arange(m)[None, :]
@@ -83,7 +89,8 @@ class Balance:
             Lm[0, 0] = -1e-6 * omega**2
         self._linear = (mass[:, None, None] * Lm + damp[self._entries][:, None, None] * self.Ld).ravel()
 
-    def residual(self, X: np.ndarray, voltage: float, q=None) -> np.ndarray:
+    @keyword_arguments(positional=2)
+    def residual(self, X: np.ndarray, *, voltage: float, q=None) -> np.ndarray:
         """R, shape (m, n): balance of inertia, damping and f_int for every harmonic."""
         q = self.E @ X if q is None else q
         f = self.model.internal_force(q, voltage * self.cos_theta)
@@ -94,7 +101,8 @@ class Balance:
         DX = (self.model.damping @ X.T).T
         return self.Lm @ MX + self.Ld @ DX + self.P.T @ f
 
-    def jacobian_band(self, X: np.ndarray, voltage: float, q=None) -> np.ndarray:
+    @keyword_arguments(positional=2)
+    def jacobian_band(self, X: np.ndarray, *, voltage: float, q=None) -> np.ndarray:
         """dR/dX in band storage for the DOF-major ordering, shape (2 bw + 1, n m)."""
         q = self.E @ X if q is None else q
         ke = self.model.element_tangents(q, voltage * self.cos_theta)  # (N, ne, 16)
@@ -109,15 +117,17 @@ class Balance:
         data = np.bincount(self._flat, weights=nl + self._linear, minlength=self._shape[0] * self._shape[1])
         return data.reshape(self._shape)
 
-    def newton_step(self, X: np.ndarray, voltage: float) -> np.ndarray:
+    @keyword_arguments(positional=2)
+    def newton_step(self, X: np.ndarray, *, voltage: float) -> np.ndarray:
         """dX from J dX = -R."""
         q = self.E @ X
-        R = self.residual(X, voltage, q)
-        J = self.jacobian_band(X, voltage, q)
+        R = self.residual(X, voltage=voltage, q=q)
+        J = self.jacobian_band(X, voltage=voltage, q=q)
         dX = solve_banded((self.bw, self.bw), J, -R.T.ravel(), check_finite=False)
         return dX.reshape(self.n, self.m).T
 
-    def newton(self, X: np.ndarray, voltage: float, tol: float, max_iterations: int):
+    @keyword_arguments(positional=2)
+    def newton(self, X: np.ndarray, *, voltage: float, tol: float, max_iterations: int):
         """Newton's method from X; returns (X, converged, iterations).
 
         Converged: max|dX| <= tol max|X|, or the steps have stalled below 1e-5 max|X| (the
@@ -126,7 +136,7 @@ class Balance:
         previous = np.inf
         for k in range(1, max_iterations + 1):
             try:
-                dX = self.newton_step(X, voltage)
+                dX = self.newton_step(X, voltage=voltage)
             except (np.linalg.LinAlgError, ValueError):
                 return X, False, k
             X = X + dX

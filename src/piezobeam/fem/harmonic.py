@@ -164,7 +164,7 @@ def harmonic_balance(model: FEModel, *, omega: float | None = None, frequency_hz
     samples = samples or max(32, 8 * harmonics)
     if samples <= 2 * harmonics:
         raise PiezobeamError(f"{samples} samples cannot resolve {harmonics} harmonics")
-    balance = Balance(model, omega, harmonics, samples, time_step)
+    balance = Balance(model, omega=omega, harmonics=harmonics, samples=samples, time_step=time_step)
     if start is not None and start.harmonics == harmonics and start.success:
         X, u = start.coefficients.copy(), start.voltage
     else:
@@ -187,7 +187,7 @@ def _continue(balance, X, u, voltage, tol, max_iterations, budget: int = 150):
     while total < budget:
         remaining = voltage - u
         target = voltage if abs(step) >= abs(remaining) else u + step
-        X_new, ok, iterations = balance.newton(X, target, tol, max_iterations)
+        X_new, ok, iterations = balance.newton(X, voltage=target, tol=tol, max_iterations=max_iterations)
         total += iterations
         if ok:
             X, u = X_new, target

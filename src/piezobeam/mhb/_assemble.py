@@ -37,7 +37,7 @@ class Observer:
         exps = None
         if self.stability if stability is None else stability:
             exps = self._exponents(b, Gy[:, : b.size], omega, y[: b.size], voltage, on_path=stability is None)
-        return point_tests(Gy, t_y, exps, omega)
+        return point_tests(Gy, t_y, exps, omega=omega)
 
     def _exponents(self, b, jac, omega, x, voltage, on_path):
         exps, info = hill_spectrum(b, jac, omega=omega, damped=self.damped, x=x, voltage=voltage)

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._frequency import keyword_arguments
 from .continuation import correct, tangent
 from .hill import GROWTH_TOLERANCE
 from .linalg import bordered, det_sign
@@ -35,8 +36,13 @@ class PointTests:
     counts: tuple | None
 
 
-def unstable_counts(exponents, omega, tol=GROWTH_TOLERANCE):
-    """(real positive, real negative, complex) counts of multipliers outside the unit circle."""
+@keyword_arguments()
+def unstable_counts(exponents, *, omega, tol=GROWTH_TOLERANCE):
+    """(real positive, real negative, complex) counts of multipliers outside the unit circle.
+
+    ``exponents`` are Floquet exponents (rad/s) of a state of excitation frequency ``omega``
+    (rad/s, keyword-only); ``tol`` is the growth rate, relative to ``omega``, counted as unstable.
+    """
     lam = np.asarray(exponents)
     out = lam.real > tol * omega
     angle = np.angle(np.exp(2j * np.pi * lam.imag / omega))
@@ -45,8 +51,11 @@ def unstable_counts(exponents, omega, tol=GROWTH_TOLERANCE):
     return int(np.sum(out & pos)), int(np.sum(out & neg)), int(np.sum(out & ~pos & ~neg))
 
 
-def point_tests(Gy, t_y, exponents, omega):
-    counts = None if exponents is None else unstable_counts(exponents, omega)
+@keyword_arguments(positional=3)
+def point_tests(Gy, t_y, exponents, *, omega):
+    """The :class:`PointTests` of a point from dG/dy, its unit tangent and its Floquet
+    exponents (None: stability off) at ``omega`` (rad/s, keyword-only)."""
+    counts = None if exponents is None else unstable_counts(exponents, omega=omega)
     return PointTests(slope=float(t_y[-1]), det=det_sign(bordered(Gy, t_y)), exponents=exponents,
                       counts=counts)
 
