@@ -80,8 +80,7 @@ class Balance:
         self._entries = asm._entries
         self._shape = (2 * self.bw + 1, size)
         mass = self.model._element_mass.reshape(-1)[self._entries]
-        d = self.model.system.damping
-        damp = (d.alpha * self.model._element_mass + d.beta * self.model._element_stiffness).reshape(-1)
+        damp = self.model._element_damping.reshape(-1)
         Lm = self.Lm.copy()
         if rigid_mode_count(self.model.system):
             # the mean of a free body is arbitrary along its rigid modes (f_int does no work

@@ -153,8 +153,11 @@ class FEModel:
     @cached_property
     def damping(self) -> sp.csr_matrix:
         """Rayleigh damping D = alpha M + beta K, eq. (28)."""
-        d = self.system.damping
-        return (d.alpha * self.mass + d.beta * self.stiffness).tocsr()
+        return self.system.damping.matrix(self.mass, self.stiffness).tocsr()
+
+    @cached_property
+    def _element_damping(self) -> np.ndarray:
+        return self.system.damping.matrix(self._element_mass, self._element_stiffness)
 
     @cached_property
     def mass_band(self) -> np.ndarray:
@@ -164,8 +167,7 @@ class FEModel:
     @cached_property
     def damping_band(self) -> np.ndarray:
         """D in band storage, shape (10, n)."""
-        d = self.system.damping
-        return self.assembler.band(d.alpha * self._element_mass + d.beta * self._element_stiffness)
+        return self.assembler.band(self._element_damping)
 
     @cached_property
     def material_damping(self) -> MaterialDamping | None:

@@ -163,11 +163,10 @@ def reduced_model(system: PiezoBeam, modes=(0,), basis: str = "piezo", modal=Non
     mass = integral(rho_a, phi, phi)
     geo = geometric_terms(system, lambda x, k: shapes(x, k), quad, segs, quadrature_points)
     stiffness = integral(law[:, 1, 0], ddphi, ddphi) + geo.stiffness
-    d = system.damping
     theory = "" if geo.theory == "linear" else f", {geo.theory} beam"
     return ReducedModel(
         mass=mass,
-        damping=d.alpha * mass + d.beta * stiffness,
+        damping=system.damping.matrix(mass, stiffness),
         stiffness=stiffness,
         forcing=-integral(law[:, 0, 1], ddphi) + geo.forcing,
         quadratic=integral(law[:, 2, 0], ddphi, ddphi, ddphi) + geo.quadratic,

@@ -192,6 +192,11 @@ class Damping:
     alpha: float = 0.0
     beta: float = 0.0
 
+    def matrix(self, mass, stiffness):
+        """D = alpha M + beta K (eq. 28) for matrices of any kind: dense, sparse, per element
+        (the one place the Rayleigh law is written)."""
+        return self.alpha * mass + self.beta * stiffness
+
     def __post_init__(self):
         for name in ("alpha", "beta"):
             v = getattr(self, name)
