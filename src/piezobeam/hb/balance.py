@@ -27,7 +27,7 @@ import numpy as np
 
 from .._frequency import keyword_arguments
 
-__all__ = ["balance_terms", "damping_slope", "amplitude_terms", "amplitude_slopes", "curve_function",
+__all__ = ["balance_terms", "damping_law", "damping_slope", "amplitude_terms", "amplitude_slopes", "curve_function",
            "damping_of",
            "balance_residual", "residual_jacobian_entries", "balance_polynomial",
            "paper_eq32_coefficients", "phase_of"]
@@ -53,6 +53,19 @@ def balance_terms(osc, *, omega, voltage):
     return (osc.c - osc.m * omega**2, osc.d * omega, osc.f * voltage, osc.g * voltage)
 
 
+def damping_law(osc):
+    """(mu2 / 4, 3/4 mu3): the first harmonic of mu2 p^2 p' + mu3 p'^3 under p = A cos(Omega t
+    - phi) is X (mu2 / 4 + 3/4 mu3 Omega^2) p' at X = A^2 (docs/damping.md), so the equivalent
+    damping is d_eq = d + X (a + b Omega^2) with (a, b) these two numbers.
+
+    The one place the law is written: :func:`damping_slope`, :func:`damping_of`,
+    :meth:`SingleModeOscillator.damping_at <piezobeam.hb.SingleModeOscillator.damping_at>` and
+    the fold and top equations read it.  Attributes absent: 0; plain arithmetic, so a namespace
+    of complex coefficients (complex steps) goes through.
+    """
+    return 0.25 * getattr(osc, "mu2", 0.0), 0.75 * getattr(osc, "mu3", 0.0)
+
+
 def damping_slope(osc, *, omega):
     """E = Omega (mu2 / 4 + 3/4 mu3 Omega^2): the balance's D + E X of non-linear damping.
 
@@ -69,9 +82,9 @@ def damping_slope(osc, *, omega):
     ndarray or float
         E, units of D per unit X.
     """
-    mu2, mu3 = getattr(osc, "mu2", 0.0), getattr(osc, "mu3", 0.0)
+    a, b = damping_law(osc)
     omega = np.asarray(omega, float) if not np.iscomplexobj(omega) else omega
-    return omega * (0.25 * mu2 + 0.75 * mu3 * omega * omega)
+    return omega * (a + b * omega * omega)
 
 
 def amplitude_terms(osc, X):
@@ -107,7 +120,8 @@ def damping_of(osc, X, *, omega_squared):
     The first-harmonic damping of the non-linear damping (docs/damping.md); plain arithmetic
     on the attributes d, mu2, mu3 (absent: 0), so complex steps go through.
     """
-    slope = 0.25 * getattr(osc, "mu2", 0.0) + 0.75 * getattr(osc, "mu3", 0.0) * omega_squared
+    a, b = damping_law(osc)
+    slope = a + b * omega_squared
     return osc.d + X * slope, slope
 
 

@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import brentq
 
-from .balance import amplitude_slopes, amplitude_terms, curve_function, damping_of
+from .balance import amplitude_slopes, amplitude_terms, curve_function, damping_law, damping_of
 
 __all__ = ["fold_sensitivity", "top_sensitivity"]
 
@@ -169,7 +169,7 @@ def _top_residual(osc, voltage, X, *, omega_squared):
     w = omega_squared
     P, Q, kappa = _pq(osc, voltage, X)
     d, _ = damping_of(osc, X, omega_squared=w)
-    eta = 0.75 * getattr(osc, "mu3", 0.0) * X
+    eta = damping_law(osc)[1] * X
     fw = -2 * osc.m * X * Q**2 * (kappa - osc.m * w) + X * P**2 * (d * d + 2 * d * eta * w)
     return np.array([curve_function(osc, voltage, X, omega_squared=w), fw])
 

@@ -27,7 +27,7 @@ from .._frequency import TWO_PI, band_to_omega, keyword_arguments
 from ..results import Jump, json_value
 from . import _plot
 from ._view import StatesView
-from .balance import damping_of, phase_of
+from .balance import damping_law, damping_of, phase_of
 from .folds import _fold_function, _polish_fold, _polish_top, _pq, coupling_zero, polish_top
 from .stability import stable_at
 from .steady import harmonic_balance
@@ -47,7 +47,7 @@ def _w_polynomial(osc, voltage, X):
     """
     P, Q, kappa = _pq(osc, voltage, X)
     delta, _ = damping_of(osc, X, omega_squared=0.0)
-    eta = 0.75 * getattr(osc, "mu3", 0.0) * X
+    eta = damping_law(osc)[1] * X
     with np.errstate(divide="ignore", invalid="ignore"):
         rho = P**2 / Q**2
         return (rho * eta**2, osc.m**2 + 2 * rho * delta * eta, rho * delta**2 - 2 * osc.m * kappa,

@@ -17,6 +17,7 @@ import numpy as np
 
 from .._frequency import keyword_arguments, to_omega
 from ..errors import PiezobeamError
+from .balance import damping_of
 
 __all__ = ["SingleModeOscillator"]
 
@@ -149,9 +150,8 @@ class SingleModeOscillator:
         ndarray
             Modal damping, units of d.
         """
-        X = np.asarray(amplitude, float) ** 2
         w = np.asarray(omega, float)
-        return self.d + X * (0.25 * self.mu2 + 0.75 * self.mu3 * w * w)
+        return damping_of(self, np.asarray(amplitude, float) ** 2, omega_squared=w * w)[0]
 
     def dissipated_per_cycle(self, amplitude, *, omega):
         """Energy the damping takes out per period on p = A cos(Omega t), J (generalised).

@@ -33,10 +33,12 @@ Divergence cap
 from __future__ import annotations
 
 import math
+from types import SimpleNamespace
 
 import numpy as np
 
 from ..errors import PiezobeamError
+from ..hb.balance import damping_slope
 from ..rom import ReducedModel
 from ._coefficients import Coefficients
 
@@ -182,7 +184,7 @@ def damping_rate(coef: Coefficients, omega, voltage_max: float, initial=None) ->
                 mu2[j] += rate_cubic[j, m]
             elif a == b == c == n + j:
                 mu3[j] += rate_cubic[j, m]
-    e = w * (0.25 * np.abs(mu2) + 0.75 * np.abs(mu3) * w * w)
+    e = damping_slope(SimpleNamespace(mu2=np.abs(mu2), mu3=np.abs(mu3)), omega=w)
     peak = np.array([_cubic_amplitude(e[j], d[j] * w[j], forced[j]) for j in range(n)])
     P = np.nan_to_num(np.fmin(detuned, peak), nan=0.0, posinf=0.0)
     V = P * np.maximum(omega.max(), w)
