@@ -111,8 +111,9 @@ class FEHarmonicBalance(ResultMixin):
 
     def harmonic_amplitudes(self, point: float) -> np.ndarray:
         """Amplitudes of harmonics 0..H of w at ``point`` (m), shape (H + 1,)."""
-        w = (self.model.interpolation([point]) @ self.coefficients.T)[0]
-        return np.concatenate([[abs(w[0])], np.hypot(w[1::2], w[2::2])])
+        from ..mhb.output import harmonic_magnitudes
+
+        return harmonic_magnitudes(self.model.interpolation([point]) @ self.coefficients.T)[0]
 
     def amplitude(self, point: float) -> float:
         """Amplitude of the fundamental of w at ``point``, m."""

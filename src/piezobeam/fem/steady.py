@@ -19,13 +19,14 @@ from typing import Any
 import numpy as np
 
 from ..errors import PiezobeamError, SolverError
+from ..mhb.fourier import period_phasors
 from .harmonic import FEHarmonicBalance, harmonic_balance
 from .linear import harmonic_response
 from .model import FEModel
 from .modes import fe_modes
 from .newmark import Newmark, warped_frequency
 
-__all__ = ["Run", "RunResult", "STARTS", "initial_state", "decay_per_period", "fourier"]
+__all__ = ["Run", "RunResult", "STARTS", "initial_state", "decay_per_period"]
 
 
 def _from_rest(model, omega, voltage, dt, harmonics, guess):
@@ -162,7 +163,7 @@ class Run:
             w = Q @ self.row
             if np.max(np.abs(w)) > limit:
                 raise SolverError(f"the response diverged: |w| exceeds the beam length after {k + 1} periods")
-            self.history.append(float(abs(fourier(w[:-1])[1])))
+            self.history.append(float(abs(period_phasors(w[:-1])[1])))
             if len(self.history) > 1:
                 A, A0 = self.history[-1], self.history[-2]
                 distance = abs(A - A0) * factor / A if A > 0 else (0.0 if A0 == 0 else np.inf)
@@ -188,7 +189,7 @@ class Run:
         n = len(self.history)
         message = f"settled after {n} periods" if self.settled else f"not settled after {n} periods"
         return RunResult(True, message, self.settled, np.array(self.history),
-                         np.arange(self.steps + 1) * self.dt, w, fourier(w[:-1]),
+                         np.arange(self.steps + 1) * self.dt, w, period_phasors(w[:-1]),
                          float(np.max(self.model.peak_strain(self.Q))), e_in, e_out, self.steps, e_loss)
 
     def _energies(self) -> tuple[float, float, float]:
@@ -211,9 +212,3 @@ class Run:
         e_loss = 0.0 if loss is None else work(loss.force(self.Q, self.V))
         return e_in, e_out + e_loss, e_loss
 
-
-def fourier(samples: np.ndarray) -> np.ndarray:
-    """c_h with w = sum_h Re(c_h e^{i h Omega t}) from one period of equally spaced samples."""
-    c = np.fft.rfft(samples) / len(samples)
-    c[1:] *= 2.0
-    return c

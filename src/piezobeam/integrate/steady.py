@@ -9,6 +9,7 @@ import numpy as np
 
 from .._frequency import keyword_arguments, to_hz
 from ..errors import PiezobeamError
+from ..mhb.fourier import period_phasors
 from ..rom import ReducedModel
 from . import _kernels as kern
 from ._coefficients import pack
@@ -218,9 +219,7 @@ def _run(coef, phi, u0, omega, n_steps, max_periods, window, tol, atol, cap, spe
 
 def _spectrum(s: _State, harmonics: int) -> np.ndarray:
     """Complex amplitudes of multiples 0..H of Omega, averaged over the stored periods."""
-    n_steps = s.wring.shape[-1]
-    dft = np.fft.rfft(s.wring, axis=-1)[..., : harmonics + 1] * (2.0 / n_steps)
-    dft[..., 0] *= 0.5
+    dft = period_phasors(s.wring, axis=-1)[..., : harmonics + 1]
     used = np.minimum(s.periods, s.wring.shape[1])
     valid = np.arange(s.wring.shape[1])[None, :] < used[:, None]
     weights = valid / np.maximum(used, 1)[:, None]

@@ -19,7 +19,20 @@ from scipy.fft import next_fast_len
 
 from ..errors import ParameterError
 
-__all__ = ["FourierBasis", "fourier_basis", "sample_count"]
+__all__ = ["FourierBasis", "fourier_basis", "sample_count", "period_phasors"]
+
+
+def period_phasors(samples, axis: int = 0) -> np.ndarray:
+    """Complex amplitudes c_h (h = 0 .. N/2) with w = sum_h Re(c_h e^{i h tau}) from one period
+    of N equally spaced samples along ``axis`` (tau_j = 2 pi j / N, the end point left out).
+
+    The one place a sampled period becomes harmonics: c_0 is the mean, and for h >= 1,
+    c_h = C_h - i S_h of the rows (cos, sin) of the layout above.
+    """
+    samples = np.asarray(samples)
+    c = np.fft.rfft(samples, axis=axis) / samples.shape[axis]
+    np.moveaxis(c, axis, 0)[1:] *= 2.0
+    return c
 
 
 def sample_count(harmonics: int, degree: int) -> int:

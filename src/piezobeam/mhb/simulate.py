@@ -31,6 +31,7 @@ from scipy.sparse.linalg import splu
 from .._frequency import keyword_arguments
 from ..errors import PiezobeamError
 from ..results import ResultMixin, Status, json_value, new_axes
+from .fourier import period_phasors
 from .model import is_sparse_model, linear_part, model_rates
 from .output import harmonic_magnitudes
 
@@ -252,13 +253,12 @@ class Simulation(ResultMixin):
 
 
 def _last_period_coefficients(q, samples, harmonics):
-    last = q[-samples - 1: -1]
-    F = np.fft.rfft(last, axis=0) / samples
+    F = period_phasors(q[-samples - 1: -1], axis=0)
     H = min(int(harmonics), samples // 2 - 1)
     c = np.zeros((2 * H + 1, q.shape[1]))
     c[0] = F[0].real
-    c[1::2] = 2 * F[1: H + 1].real
-    c[2::2] = -2 * F[1: H + 1].imag
+    c[1::2] = F[1: H + 1].real
+    c[2::2] = -F[1: H + 1].imag
     return c
 
 

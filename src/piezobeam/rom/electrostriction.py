@@ -178,8 +178,9 @@ def periodic_state(model, *, frequency_hz: float | None = None, omega: float | N
             x = x - np.linalg.solve(bal.jacobian(x, omega=omega, voltage=u), r)
             total += 1
     c = bal.output_coefficients(x)
-    amp = np.concatenate([[c[0]], np.hypot(c[1::2], c[2::2])])
     ph = np.concatenate([[c[0]], c[1::2] - 1j * c[2::2]])
+    amp = np.abs(ph)
+    amp[0] = c[0]  # the mean, signed
     ok = bool(res <= tol * 1e3)
     return Spectrum(frequency_hz, float(voltage), amp, ph, ok,
                     "converged" if ok else f"residual {res:.2e} after {total} iterations", total, float(res))
