@@ -134,8 +134,10 @@ class ReducedModel:
         )
 
     def inertia_force(self, p, v, a):
-        """N[m, i, k, l] p_i (p_k a_l + v_k v_l), shape (..., n); zero without longitudinal inertia."""
-        p = np.asarray(p, dtype=float)
+        """N[m, i, k, l] p_i (p_k a_l + v_k v_l), shape (..., n); zero without longitudinal inertia.
+
+        Plain arithmetic on the arrays given (complex ones stay complex, for complex steps)."""
+        p = np.asarray(p)
         if self.inertia is None:
             return np.zeros_like(p)
         return np.einsum("mikl,...i,...k,...l->...m", self.inertia, p, p, a) + \

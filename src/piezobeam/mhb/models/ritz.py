@@ -130,8 +130,7 @@ class RitzModel:
         out = elastic - u * (rom.forcing + q @ rom.parametric_linear.T + qq @ self._g2.T)
         if self._inertia is not None:
             _require_rates(v, a, "force")
-            out = out + np.einsum("kijl,Ni,Nj,Nl->Nk", self._inertia, q, q, a) \
-                + np.einsum("kijl,Ni,Nj,Nl->Nk", self._inertia, q, v, v)
+            out = out + rom.inertia_force(q, v, a)
         return out
 
     def force_jacobian(self, q, u, v=None, a=None) -> np.ndarray:
