@@ -26,6 +26,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._frequency import keyword_arguments
+from ..system.material import first_harmonic_damping
 
 __all__ = ["balance_terms", "damping_law", "damping_slope", "amplitude_terms", "amplitude_slopes", "curve_function",
            "damping_of",
@@ -58,12 +59,13 @@ def damping_law(osc):
     - phi) is X (mu2 / 4 + 3/4 mu3 Omega^2) p' at X = A^2 (docs/damping.md), so the equivalent
     damping is d_eq = d + X (a + b Omega^2) with (a, b) these two numbers.
 
-    The one place the law is written: :func:`damping_slope`, :func:`damping_of`,
+    The law itself is :func:`piezobeam.system.material.first_harmonic_damping`;
+    :func:`damping_slope`, :func:`damping_of`,
     :meth:`SingleModeOscillator.damping_at <piezobeam.hb.SingleModeOscillator.damping_at>` and
     the fold and top equations read it.  Attributes absent: 0; plain arithmetic, so a namespace
     of complex coefficients (complex steps) goes through.
     """
-    return 0.25 * getattr(osc, "mu2", 0.0), 0.75 * getattr(osc, "mu3", 0.0)
+    return first_harmonic_damping(getattr(osc, "mu2", 0.0), getattr(osc, "mu3", 0.0))
 
 
 def damping_slope(osc, *, omega):

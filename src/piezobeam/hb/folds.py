@@ -34,7 +34,7 @@ def coupling_zero(osc):
     There the two sides of the response curve touch and swap, and the fold function vanishes
     without a vertical tangent: no fold lies there.
     """
-    return -osc.f / (0.75 * osc.g) if osc.g * osc.f < 0 else float("nan")
+    return -osc.f / amplitude_slopes(osc)[0] if osc.g * osc.f < 0 else float("nan")
 
 
 def _fold_function(osc, voltage, X, *, omega_squared):

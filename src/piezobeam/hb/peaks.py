@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .balance import amplitude_terms
 from .folds import coupling_zero, top_omega2, top_quartic
 from .frf import _sides, has_nonlinear_damping, scanned_tops, top_w
 
@@ -220,5 +221,5 @@ def _branch(osc, voltage, X, side):
     continues on the other one.
     """
     w = _sides(osc, voltage, X)
-    flipped = (osc.f + 0.75 * osc.g * np.asarray(X)) * osc.f < 0
+    flipped = amplitude_terms(osc, np.asarray(X))[0] * osc.f < 0
     return np.where(flipped, w[1 - side], w[side])

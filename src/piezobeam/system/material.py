@@ -13,7 +13,19 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.polynomial import polynomial as P
 
-__all__ = ["Material", "EnthalpyPolynomial"]
+__all__ = ["Material", "EnthalpyPolynomial", "first_harmonic_damping"]
+
+
+def first_harmonic_damping(quadratic, cubic):
+    """(quadratic / 4, 3 cubic / 4): the first harmonic of quadratic x^2 x' + cubic x'^3 under
+    x = A cos(Omega t - phi) is A^2 (quadratic / 4 + 3/4 cubic Omega^2) x' (docs/damping.md).
+
+    The one place this describing function is written, for the material's stress
+    zeta_2 S^2 S' + zeta_3 S'^3 (:meth:`Material.loss_factor`) and the modal force
+    mu2 p^2 p' + mu3 p'^3 (:func:`piezobeam.hb.balance.damping_law`).  Plain arithmetic, so
+    complex steps go through.
+    """
+    return 0.25 * quadratic, 0.75 * cubic
 
 
 @dataclass(frozen=True)
@@ -109,7 +121,8 @@ class Material:
             eta (dimensionless), rising with S_a^2 (docs/damping.md).
         """
         S, w = np.asarray(strain_amplitude, float), np.asarray(omega, float)
-        return w * S**2 * (0.25 * self.strain_damping_2 + 0.75 * self.rate_damping_3 * w**2) / self.youngs_modulus
+        a, b = first_harmonic_damping(self.strain_damping_2, self.rate_damping_3)
+        return w * S**2 * (a + b * w**2) / self.youngs_modulus
 
     def enthalpy(self) -> EnthalpyPolynomial:
         """The enthalpy density (8) of this material, with the electrostrictive term -E0 M_31 S E^2."""

@@ -22,8 +22,10 @@ def _effective(osc, amplitude_p):
 
     K_eff / c = 1 + 3/4 eps1 A^2 / c and P / F = 1 + 3/4 g A^2 / f (module hb.balance).
     """
-    X = amplitude_p**2
-    return 1 + 0.75 * osc.eps1 * X / osc.c, 1 + 0.75 * osc.g * X / osc.f
+    from ...hb.balance import amplitude_terms
+
+    P, _, kappa = amplitude_terms(osc, amplitude_p**2)
+    return kappa / osc.c, P / osc.f
 
 
 def _figure(ctx, oscs):
