@@ -90,6 +90,36 @@ class StretchingTerm:
         return self.voltage_stretch / self.compliance * g
 
 
+def linear_fe_at_gauss_points(system: PiezoBeam, *, geometry: str, point: float, elements: int | None,
+                              points: int):
+    """What a geometric FE term is built on: the FE model of ``system`` without its beam theory
+    (after checking the supports for ``geometry``), its steady model, and the ``points``-point
+    Gauss rule of every element.
+
+    Returns
+    -------
+    fe : FEModel
+    base : FEMSteadyModel
+    x, weights : ndarray, shape (q,)
+        Gauss points (m) and weights (m) over the whole mesh.
+    sections : list of Section
+        The section at each point.
+    """
+    from ..fem import FEModel
+    from ..fem.hermite import gauss_rule
+    from ..mhb.models import fem_model
+
+    replace(system.beam, geometry=geometry)              # validates the supports
+    linear = replace(system, beam=replace(system.beam, geometry="linear"))
+    fe = FEModel.from_system(linear, elements=elements)
+    mesh = fe.mesh
+    xi, w = gauss_rule(points)
+    x = (mesh.nodes[:-1, None] + mesh.lengths[:, None] * xi[None, :]).ravel()
+    weights = (mesh.lengths[:, None] * w[None, :]).ravel()
+    sections = [mesh.segments[s].section for s in np.repeat(mesh.segment_of, xi.size)]
+    return fe, fem_model(fe, point=point), x, weights, sections
+
+
 def fe_stretching_model(system: PiezoBeam, *, point: float, elements: int | None = None) -> FETermModel:
     """The FE model of ``system`` with mid-plane stretching (its ``beam.geometry`` is ignored).
 
@@ -113,21 +143,10 @@ def fe_stretching_model(system: PiezoBeam, *, point: float, elements: int | None
     ConfigError
         Naming ``beam.geometry`` when an end is free.
     """
-    from ..fem import FEModel
-    from ..fem.hermite import gauss_rule
-    from ..mhb.models import fem_model
-
-    replace(system.beam, geometry="stretching")          # validates the supports
-    linear = replace(system, beam=replace(system.beam, geometry="linear"))
-    fe = FEModel.from_system(linear, elements=elements)
-    base = fem_model(fe, point=point)
-    mesh = fe.mesh
-    xi, w = gauss_rule(3)
-    x = (mesh.nodes[:-1, None] + mesh.lengths[:, None] * xi[None, :]).ravel()
-    weights = (mesh.lengths[:, None] * w[None, :]).ravel()
+    fe, base, x, weights, sections = linear_fe_at_gauss_points(system, geometry="stretching", point=point,
+                                                              elements=elements, points=3)
     slope = fe.interpolation(x, 1)                       # (q, n)
     curvature = fe.interpolation(x, 2)
-    sections = [mesh.segments[s].section for s in np.repeat(mesh.segment_of, xi.size)]
     g, a, compliance, nu = axial_integrals(weights, sections, slope.T, curvature.T)
     return compose(base, (StretchingTerm(slope_matrix=frozen(g), shift=frozen(a), compliance=compliance,
                                          voltage_stretch=nu),))

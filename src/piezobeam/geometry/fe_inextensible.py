@@ -21,7 +21,7 @@ an axially free beam can be compared.  Its Jacobians are dense: meshes of tens o
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from types import SimpleNamespace
 
 import numpy as np
@@ -29,6 +29,7 @@ import numpy as np
 from ..mhb.models._arrays import frozen
 from ..mhb.models.fem_terms import FETermModel, compose
 from ..system.model import PiezoBeam
+from .fe import linear_fe_at_gauss_points
 from .inextensible import cumulative_products
 
 __all__ = ["InextensibleTerm", "fe_inextensible_model"]
@@ -157,19 +158,8 @@ def fe_inextensible_model(system: PiezoBeam, *, point: float, elements: int | No
     ConfigError
         Naming ``beam.geometry`` when no end is free or none holds the beam.
     """
-    from ..fem import FEModel
-    from ..fem.hermite import gauss_rule
-    from ..mhb.models import fem_model
-
-    replace(system.beam, geometry="inextensible")        # validates the supports
-    linear = replace(system, beam=replace(system.beam, geometry="linear"))
-    fe = FEModel.from_system(linear, elements=elements)
-    base = fem_model(fe, point=point)
-    mesh = fe.mesh
-    xi, w = gauss_rule(GAUSS_POINTS)
-    x = (mesh.nodes[:-1, None] + mesh.lengths[:, None] * xi[None, :]).ravel()
-    weights = (mesh.lengths[:, None] * w[None, :]).ravel()
-    sections = [mesh.segments[s].section for s in np.repeat(mesh.segment_of, xi.size)]
+    fe, base, x, weights, sections = linear_fe_at_gauss_points(system, geometry="inextensible", point=point,
+                                                              elements=elements, points=GAUSS_POINTS)
     psi = cumulative_products(SimpleNamespace(x=x, weights=weights), lambda s: fe.interpolation(s, 1).T,
                               GAUSS_POINTS, from_right=system.beam.left == "free")
     return compose(base, (InextensibleTerm(
