@@ -102,10 +102,16 @@ def _samples(model, count=5, seed=2):
 
 
 def test_inertia_force_matches_the_reduced_model(inertia_model):
+    """The adapter's force: the ReducedModel's internal force less K q, plus the longitudinal
+    inertia N[m, i, k, l] p_i (p_k a_l + v_k v_l) written out here from its definition (the
+    adapter evaluates it through ReducedModel.inertia_force, which is checked the same way)."""
     model = inertia_model
     q, u, v, a = _samples(model)
     rom = model.rom
-    expected = rom.internal_force(q, u) - q @ rom.stiffness.T + rom.inertia_force(q, v, a)
+    inertia = np.einsum("mikl,Ni,Nk,Nl->Nm", rom.inertia, q, q, a) \
+        + np.einsum("mikl,Ni,Nk,Nl->Nm", rom.inertia, q, v, v)
+    np.testing.assert_allclose(rom.inertia_force(q, v, a), inertia, rtol=1e-12, atol=1e-12 * np.abs(inertia).max())
+    expected = rom.internal_force(q, u) - q @ rom.stiffness.T + inertia
     assert model.rates == 2 and model.degree == 3
     assert np.allclose(model.force(q, u, v, a), expected, rtol=1e-12, atol=1e-12 * np.abs(expected).max())
 
