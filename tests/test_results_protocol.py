@@ -225,4 +225,5 @@ def test_electrostriction_results_follow_the_protocol(electrostriction_results):
             if isinstance(result, RivalCoefficient):
                 assert out["evaluations"] == result.evaluations == 3 + int(np.isfinite(result.coefficients).sum())
             else:
-                assert out["harmonics_m"] == result.harmonics.tolist() and len(out["phase_rad"]) == result.harmonics.size
+                assert out["harmonics_m"] == result.harmonics.tolist()
+                assert len(out["phase_rad"]) == result.harmonics.size
