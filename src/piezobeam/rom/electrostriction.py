@@ -127,6 +127,26 @@ class Spectrum(ResultMixin):
         return ax
 
 
+def _whole(name: str, value) -> int:
+    try:
+        ok = int(value) == value and int(value) >= 1
+    except (TypeError, ValueError):
+        ok = False
+    if not ok:
+        raise ParameterError(name, f"expected a whole number >= 1, got {value!r}")
+    return int(value)
+
+
+def _positive_hz(omega, frequency_hz) -> float:
+    name = "omega" if omega is not None else "frequency_hz"
+    f = to_hz(omega, frequency_hz)
+    if np.ndim(f) != 0:
+        raise ParameterError(name, "expected one excitation frequency, got an array")
+    if not f > 0:
+        raise ParameterError(name, f"the excitation frequency must be positive, got {f!r} Hz")
+    return float(f)
+
+
 @keyword_arguments()
 def periodic_state(model, *, frequency_hz: float | None = None, omega: float | None = None, voltage: float,
                    harmonics: int = 4, voltage_steps: int = 8, tol: float = 1e-12, max_iter: int = 40) -> Spectrum:
@@ -160,14 +180,13 @@ def periodic_state(model, *, frequency_hz: float | None = None, omega: float | N
     from ..mhb import Balance
 
     frequency_hz = _positive_hz(omega, frequency_hz)
-    for name, value in (("harmonics", harmonics), ("voltage_steps", voltage_steps), ("max_iter", max_iter)):
-        if int(value) < 1 or int(value) != value:
-            raise ParameterError(name, f"periodic_state: expected a whole number >= 1, got {value!r}")
-    bal = Balance(model, int(harmonics))
+    harmonics, voltage_steps, max_iter = (_whole(name, value) for name, value in (
+        ("harmonics", harmonics), ("voltage_steps", voltage_steps), ("max_iter", max_iter)))
+    bal = Balance(model, harmonics)
     omega = 2 * np.pi * frequency_hz
     x = None
     total, res = 0, np.inf
-    for u in np.linspace(voltage / voltage_steps, voltage, int(voltage_steps)):
+    for u in np.linspace(voltage / voltage_steps, voltage, voltage_steps):
         x = bal.linear_solution(omega=omega, voltage=u) if x is None else x
         scale = np.linalg.norm(bal.residual(np.zeros(bal.size), omega=omega, voltage=u)) or 1.0
         for _ in range(max_iter):
@@ -184,14 +203,6 @@ def periodic_state(model, *, frequency_hz: float | None = None, omega: float | N
     ok = bool(res <= tol * 1e3)
     return Spectrum(frequency_hz, float(voltage), amp, ph, ok,
                     "converged" if ok else f"residual {res:.2e} after {total} iterations", total, float(res))
-
-
-def _positive_hz(omega, frequency_hz) -> float:
-    f = float(to_hz(omega, frequency_hz))
-    if not f > 0:
-        raise ParameterError("omega" if omega is not None else "frequency_hz",
-                             f"the excitation frequency must be positive, got {f!r} Hz")
-    return f
 
 
 @keyword_arguments(positional=2)
