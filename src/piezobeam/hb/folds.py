@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import brentq
 
-from .balance import amplitude_slopes, amplitude_terms, curve_function, damping_of
+from .balance import amplitude_slopes, amplitude_terms, curve_function, damping_law, damping_of
 
 __all__ = ["fold_sensitivity", "top_sensitivity"]
 
@@ -34,7 +34,7 @@ def coupling_zero(osc):
     There the two sides of the response curve touch and swap, and the fold function vanishes
     without a vertical tangent: no fold lies there.
     """
-    return -osc.f / (0.75 * osc.g) if osc.g * osc.f < 0 else float("nan")
+    return -osc.f / amplitude_slopes(osc)[0] if osc.g * osc.f < 0 else float("nan")
 
 
 def _fold_function(osc, voltage, X, *, omega_squared):
@@ -169,7 +169,7 @@ def _top_residual(osc, voltage, X, *, omega_squared):
     w = omega_squared
     P, Q, kappa = _pq(osc, voltage, X)
     d, _ = damping_of(osc, X, omega_squared=w)
-    eta = 0.75 * getattr(osc, "mu3", 0.0) * X
+    eta = damping_law(osc)[1] * X
     fw = -2 * osc.m * X * Q**2 * (kappa - osc.m * w) + X * P**2 * (d * d + 2 * d * eta * w)
     return np.array([curve_function(osc, voltage, X, omega_squared=w), fw])
 
