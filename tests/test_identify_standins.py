@@ -34,7 +34,7 @@ def _balance_residuals(co, w, u, A):
 def test_duffing_solver_satisfies_the_balance_and_agrees_with_hb(standin_solver):
     co = SingleModeOscillator(m=1.0, d=0.02, c=1.0, eps1=-0.1, f=1.0, g=0.2)
     omega, voltage = np.array([0.97, 1.0, 1.2]), np.array([0.02, 0.01, 0.01])
-    amp, stable = standin_solver(co, omega, voltage)
+    amp, stable = standin_solver(co, omega=omega, voltage=voltage)
     assert np.isfinite(amp[0]).sum() == 3 and stable[0].sum() == 2
     # the balance its name promises: every reported amplitude solves both equations
     for w, u, row in zip(omega, voltage, amp):

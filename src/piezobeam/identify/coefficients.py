@@ -21,6 +21,7 @@ from ..errors import PiezobeamError
 from ..hb.oscillator import SingleModeOscillator
 from ..system import Material, PiezoBeam
 from ..system.convention import d31_1_from_gamma1, d31_2_from_gamma2
+from ..system.model import rayleigh
 
 __all__ = ["CoefficientTemplates", "nonlinear_scalars", "scale_material", "scale_stiffness",
            "MATERIAL_PARAMETERS"]
@@ -102,7 +103,7 @@ class CoefficientTemplates:
         nl = self.base + self.slope @ np.asarray(mu, dtype=float)
         c = s * s * self.stiffness
         mu23 = self.loss_base + self.loss_slope @ (self.losses if losses is None else np.asarray(losses, float))
-        return {"m": self.mass, "d": alpha * self.mass + beta * c, "c": c, "eps1": nl[:, 0],
+        return {"m": self.mass, "d": rayleigh(alpha, beta, self.mass, c), "c": c, "eps1": nl[:, 0],
                 "f": self.forcing, "g": nl[:, 3], "q": nl[:, 1], "h": nl[:, 2],
                 "mu2": mu23[:, 0], "mu3": mu23[:, 1], "fe": self.electrostriction}
 
@@ -123,15 +124,19 @@ def _diagonal(system: PiezoBeam, modes, modal):
     from ..rom import reduced_model
 
     rom = reduced_model(system, modes=modes, modal=modal)
-    if rom.inertia is not None:
-        raise PiezobeamError("geometry = \"inextensible\": the single-mode coefficients of the identification "
-                             "have no longitudinal inertia terms; identify on the geometrically linear model")
-    i = np.arange(len(modes))
-    lin = np.stack([rom.mass[i, i], rom.stiffness[i, i], rom.forcing[i]], axis=-1)
-    nl = np.stack([rom.cubic[i, i, i, i], rom.quadratic[i, i, i], rom.parametric_linear[i, i],
-                   rom.parametric_quadratic[i, i, i]], axis=-1)
+    osc = _oscillators(rom)
+    lin = np.array([[o.m, o.c, o.f] for o in osc])
+    nl = np.array([[o.eps1, o.q, o.h, o.g] for o in osc])
     strain = np.asarray(rom.peak_strain(np.eye(len(modes))), dtype=float).reshape(len(modes))
     return lin, nl, strain
+
+
+def _oscillators(rom) -> list[SingleModeOscillator]:
+    """The single-mode oscillator of every shape function of ``rom`` (its diagonal, eq. 26)."""
+    try:
+        return [SingleModeOscillator.from_model(rom, i) for i in range(rom.n)]
+    except PiezobeamError as err:
+        raise PiezobeamError(f"identification: {err}") from None
 
 
 def _loss_templates(system: PiezoBeam, material: Material, modes, modal):
@@ -139,16 +144,11 @@ def _loss_templates(system: PiezoBeam, material: Material, modes, modal):
     linear in zeta: three reduced models give them exactly), and fe of each mode."""
     from ..rom import reduced_model
 
-    i = np.arange(len(modes))
-
-    def rom_at(z2, z3):
+    def losses(z2, z3):
         mat = replace(material, strain_damping_2=z2, rate_damping_3=z3)
-        return reduced_model(system.with_materials(mat), modes=modes, modal=modal)
+        osc = _oscillators(reduced_model(system.with_materials(mat), modes=modes, modal=modal))
+        return np.array([[o.mu2, o.mu3] for o in osc]), np.array([o.fe for o in osc])
 
-    def losses(rom):
-        return np.stack([rom.damping_displacement[i, i, i, i], rom.damping_rate[i, i, i, i]], axis=-1)
-
-    zero = rom_at(0.0, 0.0)
-    base = losses(zero)
-    slope = np.stack([losses(rom_at(1.0, 0.0)) - base, losses(rom_at(0.0, 1.0)) - base], axis=-1)
-    return base, slope, np.asarray(zero.forcing_quadratic, dtype=float)
+    base, fe = losses(0.0, 0.0)
+    slope = np.stack([losses(1.0, 0.0)[0] - base, losses(0.0, 1.0)[0] - base], axis=-1)
+    return base, slope, fe

@@ -306,8 +306,9 @@ def _step(bal, x, omega, u0, u1, counter, depth=0):
 def _nominal_data(bal, rows, states, point, noise, floor) -> HarmonicData:
     """The states as a harmonics table whose standard error of a harmonic component is
     sqrt(floor^2 + (noise |X_k|)^2) (the phase's that over |X_k|)."""
-    c = np.array([bal.output_coefficients(s) for s in states])
-    X = np.concatenate([c[:, :1], c[:, 1::2] - 1j * c[:, 2::2]], axis=1)  # X_0, X_k = a_k - i b_k
+    from ..mhb.output import harmonic_phasors
+
+    X = harmonic_phasors(np.array([bal.output_coefficients(s) for s in states]))
     amplitude = np.concatenate([X[:, :1].real, np.abs(X[:, 1:])], axis=1)
     se = np.hypot(floor, noise * np.abs(X))
     phase = np.concatenate([np.full((len(X), 1), np.nan), np.angle(X[:, 1:])], axis=1)

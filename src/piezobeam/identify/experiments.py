@@ -243,9 +243,10 @@ def _solve(a, b):
 
 def _on_data(bal, d: HarmonicData, i, omega, U):
     """The linear solution with its fundamental scaled and turned onto the measured one."""
+    from ..mhb.output import harmonic_phasors
+
     x = np.array(bal.linear_solution(omega=omega, voltage=U), float)
-    c = bal.output_coefficients(x)
-    lin = complex(c[1], -c[2])
+    lin = harmonic_phasors(bal.output_coefficients(x))[1]
     if abs(lin) == 0:
         return x
     measured = d.amplitude[i, 1] * (np.exp(1j * d.phase[i, 1]) if np.isfinite(d.phase[i, 1]) else lin / abs(lin))
@@ -257,13 +258,17 @@ def _on_data(bal, d: HarmonicData, i, omega, U):
 
 
 def _row_residuals(d: HarmonicData, i, record, c) -> np.ndarray:
-    """The weighted residuals of row i (module docstring); PENALTY where there is no state."""
+    """The weighted residuals of row i (module docstring) from the output coefficients ``c`` of
+    its state; PENALTY where there is no state."""
+    from ..mhb.output import harmonic_phasors
+
     floor = 1e-9 * float(np.max(d.amplitude[:, 1])) + 1e-15
     out = []
+    X = None if c is None else harmonic_phasors(c)
 
     def harmonic(k):
         A, se_a = d.amplitude[i, k], max(d.amplitude_se[i, k], floor)
-        model = None if c is None else complex(c[2 * k - 1], -c[2 * k])
+        model = None if X is None else X[k]
         if "phase" not in record:
             out.append(PENALTY if model is None else (abs(model) - A) / se_a)
             return
@@ -276,7 +281,7 @@ def _row_residuals(d: HarmonicData, i, record, c) -> np.ndarray:
 
     harmonic(1)
     if "mean" in record:
-        out.append(PENALTY if c is None else (c[0] - d.amplitude[i, 0]) / max(d.amplitude_se[i, 0], floor))
+        out.append(PENALTY if X is None else (X[0].real - d.amplitude[i, 0]) / max(d.amplitude_se[i, 0], floor))
     for k in (2, 3):
         if str(k) in record:
             harmonic(k)

@@ -12,10 +12,10 @@ the response, X = A^2 solves the quartic of :func:`piezobeam.hb.folds.top_functi
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from types import MappingProxyType, SimpleNamespace
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
@@ -32,10 +32,13 @@ __all__ = ["ForwardModel", "CurveSetup", "harmonic_balance_solver", "peak_respon
            "nearest_branch", "choose_mode", "root_sensitivity", "balance_function", "peak_function",
            "EQUATIONS"]
 
-Solver = Callable[[SingleModeOscillator, np.ndarray, np.ndarray], tuple]
+class Solver(Protocol):
+    """``solver(coefficients, *, omega, voltage) -> (amplitude (n, B), stable (n, B))``."""
+
+    def __call__(self, coefficients: SingleModeOscillator, *, omega, voltage) -> tuple: ...
 
 
-def harmonic_balance_solver(coefficients: SingleModeOscillator, omega, voltage):
+def harmonic_balance_solver(coefficients: SingleModeOscillator, *, omega, voltage):
     """(A (n, B) of every branch, ascending and NaN-padded; stable (n, B)) of
     :func:`piezobeam.hb.harmonic_balance` at Omega (rad/s) and U0 (V), shape (n,) each.
     """
@@ -140,7 +143,7 @@ class CurveSetup:
 
 @dataclass(frozen=True, eq=False)
 class ForwardModel:
-    """Predicts every curve from the single-mode coefficients; ``solver(coefficients, omega,
+    """Predicts every curve from the single-mode coefficients; ``solver(coefficients, *, omega,
     voltage) -> (amplitude (n, B), stable (n, B))``, default :func:`harmonic_balance_solver`.
     """
 
@@ -188,6 +191,6 @@ class ForwardModel:
             ders.append(np.where(np.isfinite(dA), dA, 0.0))
         return preds, ders
 
-    def branches(self, setup: CurveSetup, k: SingleModeOscillator, voltage, omega):
+    def branches(self, setup: CurveSetup, k: SingleModeOscillator, *, voltage, omega):
         """Every branch (m) and its stability (n, B) at the given (U0, Omega), for drawing."""
         return setup.kind.branches(k, float(np.median(setup.shape)), voltage, omega, self.solver)

@@ -30,8 +30,8 @@ _ALL = ("d", "c", "eps1", "g", "mu2", "mu3")
 
 
 def steady_prediction(k, shape, curve, solver) -> np.ndarray:
-    """The nearest stable steady state (m) of the balance ``solver(k, omega, voltage)``."""
-    amp, stable = solver(k, curve.omega, curve.voltage)
+    """The nearest stable steady state (m) of the balance ``solver(k, omega=, voltage=)``."""
+    amp, stable = solver(k, omega=curve.omega, voltage=curve.voltage)
     return nearest_branch(shape[:, None] * amp, stable, curve.amplitude)
 
 
@@ -42,18 +42,18 @@ def steady_sensitivity(k, X, curve) -> np.ndarray:
 
 def steady_branches(k, shape: float, voltage, omega, solver):
     """Every branch (m) and its stability (n, B) at (U0, Omega), for drawing."""
-    amp, stable = solver(k, np.asarray(omega, float), np.asarray(voltage, float))
+    amp, stable = solver(k, omega=np.asarray(omega, float), voltage=np.asarray(voltage, float))
     return shape * amp, stable
 
 
 def steady_record(k, voltage, frequency_hz, solver):
     """What the stepped experiment records (:mod:`.synth`): modal amplitudes and frequencies."""
-    amp, stable = solver(k, 2 * np.pi * frequency_hz, voltage)
+    amp, stable = solver(k, omega=2 * np.pi * frequency_hz, voltage=voltage)
     return _follow(amp, stable, voltage), frequency_hz
 
 
 def sweep_record(k, voltage, frequency_hz, solver):
-    amp, stable = solver(k, 2 * np.pi * frequency_hz, voltage)
+    amp, stable = solver(k, omega=2 * np.pi * frequency_hz, voltage=voltage)
     return _follow(amp, stable, frequency_hz), frequency_hz
 
 

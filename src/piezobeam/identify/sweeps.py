@@ -120,6 +120,7 @@ def _top(model, path, i, voltage, harmonics, lo, hi):
     from scipy.optimize import minimize_scalar
 
     from ..mhb.balance import Balance
+    from ..mhb.output import harmonic_phasors
     from ..mhb.response import refine_state
 
     f, a = np.asarray(path.frequency_hz), np.asarray(path.amplitude_m)
@@ -135,8 +136,7 @@ def _top(model, path, i, voltage, harmonics, lo, hi):
             found = refine_state(balance, (1 - t) * x[i] + t * x[j], omega=2 * np.pi * hz, voltage=voltage)
             if found is None:
                 return np.nan
-            c = balance.output_coefficients(found[0])
-            return float(np.hypot(c[1], c[2]))
+            return float(abs(harmonic_phasors(balance.output_coefficients(found[0]))[1]))
 
         a_lo, a_hi = sorted((float(f[i]), float(f[j])))
         res = minimize_scalar(lambda hz: -amplitude(hz), bounds=(a_lo, a_hi), method="bounded",

@@ -81,5 +81,5 @@ def validate(system: PiezoBeam, curve: Curve, *, material=None, modal=None, solv
     setup = problem.forward.setups[0]
     prediction = problem.forward.predict(co)[0]
     grid, voltage, omega = setup.kind.grid(curve, points)
-    amp, stable = problem.forward.branches(setup, co[setup.mode], voltage, omega)
+    amp, stable = problem.forward.branches(setup, co[setup.mode], voltage=voltage, omega=omega)
     return Validation(curve, prediction, setup.mode + 1, grid, amp, stable)

@@ -6,7 +6,14 @@ from functools import lru_cache
 
 import numpy as np
 
-__all__ = ["harmonic_magnitudes", "peak_values", "highest_share"]
+__all__ = ["harmonic_phasors", "harmonic_magnitudes", "peak_values", "highest_share"]
+
+
+def harmonic_phasors(coef):
+    """X_k for k = 0..H of scalar signals, w = X_0 + sum Re(X_k e^{i k tau}): X_0 the mean and
+    X_k = C_k - i S_k of the rows (cos, sin); coef (P, 2H+1) or (2H+1,) -> (P, H+1) or (H+1,)."""
+    coef = np.asarray(coef, dtype=float)
+    return np.concatenate([coef[..., :1], coef[..., 1::2] - 1j * coef[..., 2::2]], axis=-1)
 
 
 def harmonic_magnitudes(coef):

@@ -185,6 +185,12 @@ class Patch:
         return ("top", "bottom") if self.faces == "both" else (self.faces,)
 
 
+def rayleigh(alpha, beta, mass, stiffness):
+    """D = alpha M + beta K (eq. 28), the one place the Rayleigh law is written; unchecked, for
+    a difference step that leaves alpha, beta >= 0 (:meth:`Damping.matrix` for a system's)."""
+    return alpha * mass + beta * stiffness
+
+
 @dataclass(frozen=True)
 class Damping:
     """Rayleigh damping D = alpha M + beta K, eq. (28)."""
@@ -194,8 +200,8 @@ class Damping:
 
     def matrix(self, mass, stiffness):
         """D = alpha M + beta K (eq. 28) for matrices of any kind: dense, sparse, per element
-        (the one place the Rayleigh law is written)."""
-        return self.alpha * mass + self.beta * stiffness
+        (:func:`rayleigh`)."""
+        return rayleigh(self.alpha, self.beta, mass, stiffness)
 
     def __post_init__(self):
         for name in ("alpha", "beta"):
