@@ -193,7 +193,7 @@ class Context:
         """Peak ceramic strain per unit modal amplitude of shape function ``mode``."""
         return self.mode_oscillator(system, mode).strain_per_unit_p
 
-    def steady_states(self, system: PiezoBeam | None = None, mode: int = 0, omega=None, voltage=None):
+    def steady_states(self, system: PiezoBeam | None = None, mode: int = 0, *, omega=None, voltage=None):
         """All single-harmonic steady states (section 4.3) of mode ``mode`` at (omega, voltage),
         each with its peak strain and whether the section law is past its maximum there."""
         from ..hb import harmonic_balance

@@ -18,7 +18,7 @@ AGREEMENT = 5.0  # %: FE and Ritz differences below this count as the paper's "g
 
 def _ritz(ctx, system, omega, voltages):
     """Smallest-amplitude HB steady state (the branch reached from rest) and its strain."""
-    states = ctx.steady_states(system, 0, omega, voltages)
+    states = ctx.steady_states(system, 0, omega=omega, voltage=voltages)
     return states.amplitude_at_point[:, 0], states.peak_strain[:, 0]
 
 

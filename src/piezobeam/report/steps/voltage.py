@@ -66,7 +66,8 @@ def amplitude_vs_voltage(ctx) -> StepOutput:
     voltage = np.linspace(s.voltages[0], s.voltages[1], s.n_voltages)
     osc = ctx.oscillator(ctx.paper_reading, 0)
     omega = osc.natural_omega
-    results = {name: ctx.steady_states(system, 0, omega, voltage) for name, system in _readings(ctx).items()}
+    results = {name: ctx.steady_states(system, 0, omega=omega, voltage=voltage)
+               for name, system in _readings(ctx).items()}
     linear = osc.linear_amplitude(omega=omega, voltage=voltage) * abs(ctx.shape_at_point(ctx.paper_reading, 0))
     limit = ctx.amplitude_limit(ctx.paper_reading, 0, voltage)
     per_m = ctx.strain_per_unit_p(ctx.paper_reading, 0) / abs(ctx.shape_at_point(ctx.paper_reading, 0))
