@@ -16,10 +16,12 @@ requested harmonic-1 amplitudes A at the reporting point.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any, ClassVar
 
 import numpy as np
 
 from ..errors import PiezobeamError
+from ..results import ResultMixin, Status, json_value, new_axes
 from ..system.model import PiezoBeam, require_system
 from .terms import material_linear, with_geometry
 
@@ -37,7 +39,7 @@ def theory_for(system: PiezoBeam) -> str:
 
 
 @dataclass(frozen=True, eq=False)
-class GeometryComparison:
+class GeometryComparison(ResultMixin):
     """Backbones of one mode under geometry alone, material alone and both.
 
     Attributes
@@ -67,7 +69,11 @@ class GeometryComparison:
         Every backbone reached the largest amplitude.
     message : str
     nfev, steps : int
-        Residual evaluations and continuation steps of the three backbones together.
+        Residual evaluations and continuation steps of the three backbones together (also as
+        ``counters``).
+    status : piezobeam.results.Status
+        SUCCESS, else the status of the first backbone that failed, or NOT_CONVERGED when the
+        backbones ended as they should short of the largest amplitude (property).
     """
 
     theory: str
@@ -84,34 +90,36 @@ class GeometryComparison:
     nfev: int
     steps: int
 
+    _counters: ClassVar[tuple[str, ...]] = ("nfev", "steps")
+
     def __post_init__(self):
-        for a in (self.amplitude_m, self.peak_strain, *self.shift_percent.values(), *self.harmonic_ratio.values()):
-            a.setflags(write=False)
+        super().__post_init__()
+        for table in (self.shift_percent, self.harmonic_ratio):
+            for name, values in table.items():
+                table[name] = values.view()
+                table[name].setflags(write=False)
+
+    @property
+    def status(self) -> Status:
+        failed = (p.status for p in self.backbones.values() if p.status is not Status.SUCCESS)
+        return Status.of(self.success, next(failed, Status.NOT_CONVERGED))
 
     def ratio(self) -> np.ndarray:
         """shift(geometry) / shift(material) at each amplitude, shape (K,)."""
         with np.errstate(divide="ignore", invalid="ignore"):
             return self.shift_percent["geometry"] / self.shift_percent["material"]
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         """JSON-ready summary (the backbones' own ``to_dict`` under ``backbones``)."""
-        def num(x):
-            return None if not np.isfinite(x) else float(x)
+        return json_value({"theory": self.theory, "mode": self.mode, "point_m": self.point,
+                           "amplitude_m": self.amplitude_m, "linear_frequency_hz": dict(self.linear_frequency_hz),
+                           "shift_percent": self.shift_percent, "peak_strain": self.peak_strain,
+                           "harmonic_ratio": self.harmonic_ratio, "backbones": self.backbones,
+                           **self._core(), **self.counters})
 
-        return {"theory": self.theory, "mode": self.mode, "point_m": self.point,
-                "amplitude_m": [float(a) for a in self.amplitude_m],
-                "linear_frequency_hz": dict(self.linear_frequency_hz),
-                "shift_percent": {k: [num(v) for v in s] for k, s in self.shift_percent.items()},
-                "peak_strain": [num(s) for s in self.peak_strain],
-                "harmonic_ratio": {k: [num(v) for v in r] for k, r in self.harmonic_ratio.items()},
-                "backbones": {k: b.to_dict() for k, b in self.backbones.items()},
-                "success": self.success, "message": self.message, "nfev": self.nfev, "steps": self.steps}
-
-    def plot(self, ax=None):
+    def plot(self, ax: Any = None) -> Any:
         """The three backbones: amplitude (mm) against frequency shift (%); returns the Axes."""
-        if ax is None:
-            from matplotlib.figure import Figure
-            ax = Figure(figsize=(5.0, 3.6)).add_subplot()
+        ax = new_axes(ax, (5.0, 3.6))
         f0 = self.linear_frequency_hz
         styles = {"geometry": ("C0", "--"), "material": ("C3", "-."), "both": ("k", "-")}
         for name, path in self.backbones.items():

@@ -20,16 +20,18 @@ integration for lightly damped beams; shooting needs a few.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any, ClassVar
 
 import numpy as np
 
 from ..errors import PiezobeamError
+from ..results import ResultMixin, Status, json_value, new_axes
 
 __all__ = ["PeriodicResponse", "periodic_response"]
 
 
 @dataclass(frozen=True, eq=False)
-class PeriodicResponse:
+class PeriodicResponse(ResultMixin):
     """A periodic orbit of the time integration and its harmonics at the reporting point.
 
     Attributes
@@ -55,6 +57,12 @@ class PeriodicResponse:
     message : str
     nfev : int
         Force evaluations of the final period's integration.
+    balance_nfev, balance_steps : int
+        Residual evaluations and continuation steps of the seeding balance (with ``nfev`` the
+        ``counters``).
+    status : piezobeam.results.Status
+        SUCCESS, or NOT_CONVERGED when the final period's integration failed (property);
+        :func:`periodic_response` raises when the balance or the shooting does not converge.
     """
 
     frequency_hz: float
@@ -71,25 +79,26 @@ class PeriodicResponse:
     success: bool
     message: str
     nfev: int
+    balance_nfev: int = 0
+    balance_steps: int = 0
 
-    def __post_init__(self):
-        for a in (self.harmonics_m, self.multipliers, self.time_s, self.output_m):
-            a.setflags(write=False)
+    _counters: ClassVar[tuple[str, ...]] = ("nfev", "balance_nfev", "balance_steps")
 
-    def to_dict(self) -> dict:
+    @property
+    def status(self) -> Status:
+        return Status.of(self.success, Status.NOT_CONVERGED)
+
+    def to_dict(self) -> dict[str, Any]:
         """JSON-ready summary (multipliers as moduli)."""
-        return {"frequency_hz": self.frequency_hz, "voltage_v": self.voltage_v, "amplitude_m": self.amplitude_m,
-                "peak_m": self.peak_m, "harmonics_m": [float(h) for h in self.harmonics_m],
-                "balance_amplitude_m": self.balance_amplitude_m,
-                "peak_strain": None if not np.isfinite(self.peak_strain) else self.peak_strain,
-                "multiplier_moduli": [float(abs(m)) for m in self.multipliers], "stable": self.stable,
-                "success": self.success, "message": self.message, "nfev": self.nfev}
+        return json_value({"frequency_hz": self.frequency_hz, "voltage_v": self.voltage_v,
+                           "amplitude_m": self.amplitude_m, "peak_m": self.peak_m, "harmonics_m": self.harmonics_m,
+                           "balance_amplitude_m": self.balance_amplitude_m, "peak_strain": self.peak_strain,
+                           "multiplier_moduli": np.abs(self.multipliers), "stable": self.stable,
+                           **self._core(), **self.counters})
 
-    def plot(self, ax=None):
+    def plot(self, ax: Any = None) -> Any:
         """w at the point over the period (mm against ms); returns the Axes."""
-        if ax is None:
-            from matplotlib.figure import Figure
-            ax = Figure(figsize=(5.0, 3.4)).add_subplot()
+        ax = new_axes(ax, (5.0, 3.4))
         ax.plot(self.time_s * 1e3, self.output_m * 1e3, "k-")
         ax.set_xlabel("time in the period (ms)")
         ax.set_ylabel("w at the point (mm)")
@@ -151,4 +160,4 @@ def periodic_response(model, *, frequency_hz: float, voltage: float, harmonics: 
         output_m=np.asarray(run.output_m, dtype=float).copy(), success=bool(run.success),
         message=f"periodic orbit by shooting from the balance ({'stable' if stable else 'unstable'}; "
                 f"largest |multiplier| {abs(multipliers[0]):.6f}); {run.message}",
-        nfev=int(run.nfev))
+        nfev=int(run.nfev), balance_nfev=int(path.nfev), balance_steps=int(path.steps))

@@ -20,7 +20,9 @@ import traceback
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
+from ..results import ResultMixin, Status, json_value, new_axes
 from ..system import PiezoBeam, dumps
 from .context import Context, Settings
 from .files import publish, staging, write_csv, write_figure, write_json
@@ -88,8 +90,8 @@ class StepRecord:
         return out
 
 
-@dataclass
-class ReportResult:
+@dataclass(frozen=True, eq=False)
+class ReportResult(ResultMixin):
     """What :func:`run_report` produced.
 
     Attributes
@@ -100,6 +102,14 @@ class ReportResult:
     html, summary, system_file : Path
     seconds : float
         Wall-clock time of the whole report.
+    success : bool
+        Every step succeeded (``ok``; property).
+    status : piezobeam.results.Status
+        SUCCESS, or NOT_CONVERGED when a step failed (property; its ``error`` says how).
+    message : str
+        How many steps succeeded, and which failed (property).
+    counters : dict
+        ``n_steps`` and ``n_failed``, as in ``summary.json``.
     """
 
     out_dir: Path
@@ -126,6 +136,41 @@ class ReportResult:
     @property
     def failed(self) -> list[StepRecord]:
         return [r for r in self.records if not r.ok]
+
+    @property
+    def success(self) -> bool:
+        return self.ok
+
+    @property
+    def status(self) -> Status:
+        return Status.of(self.ok, Status.NOT_CONVERGED)
+
+    @property
+    def message(self) -> str:
+        ok = f"{len(self.records) - len(self.failed)}/{len(self.records)} steps ok"
+        return ok + "".join(f"; {r.name} failed: {r.error}" for r in self.failed)
+
+    @property
+    def counters(self) -> dict[str, int]:
+        """The steps run and the steps that failed."""
+        return {"n_steps": len(self.records), "n_failed": len(self.failed)}
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready: how the report ended, its files, and per step what ``summary.json`` holds."""
+        return json_value({**self._core(), **self.counters, "out_dir": str(self.out_dir), "html": str(self.html),
+                           "summary": str(self.summary), "system_file": str(self.system_file),
+                           "seconds": self.seconds, "steps": {r.name: r.summary() for r in self.records}})
+
+    def plot(self, ax: Any = None) -> Any:
+        """Wall-clock time of every step, failed steps in red; returns the Axes."""
+        ax = new_axes(ax, (6.4, 0.6 + 0.25 * len(self.records)))
+        y = range(len(self.records))
+        ax.barh(y, [r.seconds for r in self.records], color=["C0" if r.ok else "C3" for r in self.records])
+        ax.set_yticks(list(y), [f"{r.index}. {r.name}" + ("" if r.ok else " (failed)") for r in self.records],
+                      fontsize="small")
+        ax.invert_yaxis()
+        ax.set_xlabel("wall-clock time (s)")
+        return ax
 
 
 def run_report(system: PiezoBeam, out_dir, quick: bool = False,

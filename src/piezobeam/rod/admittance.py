@@ -15,11 +15,13 @@ and the next coupled mode (undamped).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any, ClassVar
 
 import numpy as np
 from scipy.optimize import brentq
 
 from ..errors import SolverError
+from ..results import ResultMixin, Status, json_value, new_axes
 from .ritz import rod_ritz
 
 __all__ = ["Admittance", "admittance", "ieee_k33", "ieee_k31"]
@@ -39,7 +41,7 @@ def ieee_k31(fr, fa):
 
 
 @dataclass(frozen=True, eq=False)
-class Admittance:
+class Admittance(ResultMixin):
     """Linear admittance Y(f) of a rod and its first resonance / anti-resonance.
 
     Attributes
@@ -58,6 +60,10 @@ class Admittance:
     modes : int
     success : bool
     message : str
+    nfev : int
+        Evaluations of the undamped admittance by the root search for fa (also as ``counters``).
+    status : piezobeam.results.Status
+        SUCCESS, or NOT_CONVERGED when the root search for fa failed (property).
     """
 
     frequency_hz: np.ndarray
@@ -70,25 +76,27 @@ class Admittance:
     modes: int
     success: bool = True
     message: str = ""
+    nfev: int = 0
 
-    def __post_init__(self):
-        self.frequency_hz.setflags(write=False)
-        self.admittance_s.setflags(write=False)
+    _counters: ClassVar[tuple[str, ...]] = ("nfev",)
 
-    def to_dict(self) -> dict:
-        return {"frequency_hz": self.frequency_hz.tolist(),
-                "admittance_abs_s": np.abs(self.admittance_s).tolist(),
-                "admittance_phase_deg": np.degrees(np.angle(self.admittance_s)).tolist(),
-                "resonance_hz": self.resonance_hz, "antiresonance_hz": self.antiresonance_hz,
-                "coupling_ieee": self.coupling_ieee, "coupling_material": self.coupling_material,
-                "capacitance_f": self.capacitance_f, "modes": self.modes,
-                "success": self.success, "message": self.message}
+    @property
+    def status(self) -> Status:
+        return Status.of(self.success, Status.NOT_CONVERGED)
 
-    def plot(self, ax=None):
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready (docs/rod.md, ``rod admittance --json``)."""
+        return json_value({"frequency_hz": self.frequency_hz,
+                           "admittance_abs_s": np.abs(self.admittance_s),
+                           "admittance_phase_deg": np.degrees(np.angle(self.admittance_s)),
+                           "resonance_hz": self.resonance_hz, "antiresonance_hz": self.antiresonance_hz,
+                           "coupling_ieee": self.coupling_ieee, "coupling_material": self.coupling_material,
+                           "capacitance_f": self.capacitance_f, "modes": self.modes,
+                           **self._core(), **self.counters})
+
+    def plot(self, ax: Any = None) -> Any:
         """|Y| over frequency (log scale) with fr and fa marked; returns the Axes."""
-        if ax is None:
-            from matplotlib.figure import Figure
-            ax = Figure().add_subplot()
+        ax = new_axes(ax)
         ax.semilogy(self.frequency_hz / 1e3, np.abs(self.admittance_s))
         for f, style in ((self.resonance_hz, "--"), (self.antiresonance_hz, ":")):
             ax.axvline(f / 1e3, color="k", ls=style, lw=0.8)
@@ -138,8 +146,8 @@ def admittance(rod, *, band_hz=None, points=801, modes=6) -> Admittance:
                           "(both ends fixed with end electrodes couple none); raise modes")
     w1, w2 = np.sqrt(ma.omega2[coupled[:2]])
     span = w2 - w1
-    fa_omega = brentq(lambda w: ma.capacitance(w, damped=False).real,
-                      w1 + 1e-9 * span, w2 - 1e-9 * span, xtol=1e-12 * w1)
+    fa_omega, search = brentq(lambda w: ma.capacitance(w, damped=False).real,
+                              w1 + 1e-9 * span, w2 - 1e-9 * span, xtol=1e-12 * w1, full_output=True, disp=False)
     fr, fa = w1 / (2 * np.pi), fa_omega / (2 * np.pi)
     lo, hi = band_hz if band_hz is not None else (0.8 * fr, 1.2 * fa)
     f = np.linspace(lo, hi, points)
@@ -148,4 +156,5 @@ def admittance(rod, *, band_hz=None, points=801, modes=6) -> Admittance:
     return Admittance(frequency_hz=f, admittance_s=Y, resonance_hz=float(fr),
                       antiresonance_hz=float(fa), coupling_ieee=float(k_ieee),
                       coupling_material=float(rod.coupling), capacitance_f=float(ma.c_static),
-                      modes=modes, message=f"fr = {fr:.2f} Hz, fa = {fa:.2f} Hz")
+                      modes=modes, success=bool(search.converged), nfev=int(search.function_calls),
+                      message=f"fr = {fr:.2f} Hz, fa = {fa:.2f} Hz" + ("" if search.converged else f"; {search.flag}"))

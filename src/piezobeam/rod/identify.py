@@ -25,7 +25,8 @@ variance of the amplitudes (one measurement per point) when the data are not exa
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
+from typing import Any, ClassVar
 
 import numpy as np
 from scipy.optimize import least_squares
@@ -34,6 +35,7 @@ from ..errors import PiezobeamError
 from ..mhb import frequency_response
 from ..mhb.balance import Balance
 from ..mhb.response import refine_state
+from ..results import ResultMixin, Status, json_value, new_axes
 from .branches import Branch, BranchSet, output_amplitude
 from .ritz import rod_ritz
 
@@ -43,6 +45,7 @@ ROD_PARAMETERS = ("youngs_modulus_1", "youngs_modulus_2", "d_1", "d_2", "quality
 UNITS = {"youngs_modulus_1": "Pa", "youngs_modulus_2": "Pa", "d_1": "m/V", "d_2": "m/V",
          "quality_factor": ""}
 _MARGIN = 0.002  # relative widening of the continued band beyond the data
+_MISSING = 1e3  # the residual of a point no stable branch reaches, in the least-squares problem
 
 
 @dataclass(frozen=True, eq=False)
@@ -163,6 +166,7 @@ class _Objective:
         self.modes, self.harmonics, self.frequency_scale, self.step = modes, harmonics, frequency_scale, step
         self.nfev = 0
         self._last: tuple | None = None
+        self.raw: dict[bytes, np.ndarray] = {}  # the residuals at each x ``residual`` saw, NaN kept
 
     def rod_at(self, x):
         return _with(self.rod, dict(zip(self.names, np.asarray(x) * self.scale)))
@@ -177,13 +181,19 @@ class _Objective:
             r.append(misfit.ravel())
             states += [None if s is None else (branches.voltage, 2 * math.pi * f, s, branches.balance.harmonics)
                        for f, s in zip(rec.frequency_hz, at)]
-        r = np.concatenate(r)
-        return np.where(np.isfinite(r), r, 1e3), states
+        return np.concatenate(r), states
 
     def residual(self, x):
-        r, states = self._evaluate(x)
+        raw, states = self._evaluate(x)
+        r = _finite(raw)
         self._last = (np.array(x, dtype=float), r, states)
+        self.raw[np.asarray(x, dtype=float).tobytes()] = raw
         return r
+
+    def raw_residual(self, x) -> np.ndarray:
+        """The residuals at ``x`` with NaN where no branch reaches a point (evaluated if not seen)."""
+        key = np.asarray(x, dtype=float).tobytes()
+        return self.raw[key] if key in self.raw else self._evaluate(x)[0]
 
     def jacobian(self, x):
         if self._last is None or not np.array_equal(self._last[0], x):
@@ -195,7 +205,7 @@ class _Objective:
             xj = x0.copy()
             xj[j] += self.step * max(1.0, abs(x0[j]))
             r = self._warm(xj, states) if all(s is not None for s in states) else None
-            jac[:, j] = ((self._evaluate(xj)[0] if r is None else r) - r0) / (xj[j] - x0[j])
+            jac[:, j] = ((_finite(self._evaluate(xj)[0]) if r is None else r) - r0) / (xj[j] - x0[j])
         return jac
 
     def _warm(self, x, states):
@@ -210,6 +220,10 @@ class _Objective:
                 return None
             out[2 * i + 1] = output_amplitude(b, got[0]) / measured[i] - 1.0
         return out
+
+
+def _finite(r: np.ndarray) -> np.ndarray:
+    return np.where(np.isfinite(r), r, _MISSING)
 
 
 def predict(rod, records, *, modes: int = 1, harmonics: int = 3) -> list[np.ndarray]:
@@ -256,7 +270,7 @@ def synthesize_sweep(rod, *, voltage: float, frequency_hz, direction: str, modes
 
 
 @dataclass(frozen=True, eq=False)
-class RodFit:
+class RodFit(ResultMixin):
     """The fitted rod parameters and what the records determine.
 
     Attributes
@@ -277,6 +291,18 @@ class RodFit:
     message : str
     nfev : int
         Forward evaluations (continuations) used.
+    njev : int
+        Jacobian evaluations of the least-squares solver (also as ``counters``, with ``nfev``).
+    records : tuple of RodRecord
+        The fitted records.
+    residuals : ndarray, shape (N, 2)
+        Per measured point (the records' points in turn): (f_model - f) / ``frequency_scale_hz``
+        and A_model / A - 1 against the model state it is compared with at the fitted values
+        (module docstring); NaN where no stable branch reaches the point.
+    frequency_scale_hz : float
+        The frequency scale of the residuals, Hz.
+    status : piezobeam.results.Status
+        SUCCESS, or NOT_CONVERGED when the least-squares solver stopped short (property).
     """
 
     names: tuple
@@ -291,14 +317,44 @@ class RodFit:
     success: bool
     message: str
     nfev: int
+    njev: int = 0
+    records: tuple = field(default=(), repr=False)
+    residuals: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)), repr=False)
+    frequency_scale_hz: float = math.nan
 
-    def to_dict(self) -> dict:
-        return {"parameters": list(self.names), "values": self.values, "start": self.start,
-                "stderr": self.stderr, "units": {n: UNITS[n] for n in self.names},
-                "singular_values": self.singular_values.tolist(),
-                "identifiable": list(self.identifiable), "not_identifiable": list(self.not_identifiable),
-                "residual_rms": self.residual_rms, "success": self.success, "message": self.message,
-                "nfev": self.nfev}
+    _counters: ClassVar[tuple[str, ...]] = ("nfev", "njev")
+
+    @property
+    def status(self) -> Status:
+        return Status.of(self.success, Status.NOT_CONVERGED)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready: the parameters, what the records determine, and how the fit ended."""
+        return json_value({"parameters": list(self.names), "values": self.values, "start": self.start,
+                           "stderr": self.stderr, "units": {n: UNITS[n] for n in self.names},
+                           "singular_values": self.singular_values,
+                           "identifiable": list(self.identifiable), "not_identifiable": list(self.not_identifiable),
+                           "residual_rms": self.residual_rms, **self._core(), **self.counters})
+
+    def plot(self, ax: Any = None) -> Any:
+        """Measured amplitudes (dots) and the model states they are compared with at the fitted
+        values (crosses), per record, in um against kHz; returns the Axes."""
+        ax = new_axes(ax)
+        start = 0
+        for k, rec in enumerate(self.records):
+            n = rec.frequency_hz.size
+            r = self.residuals[start:start + n]
+            start += n
+            label = f"{rec.voltage:g} V {rec.direction}"
+            ax.plot(rec.frequency_hz / 1e3, rec.amplitude_m * 1e6, ".", color=f"C{k}", label=f"{label}: measured")
+            f_model = rec.frequency_hz + r[:, 0] * self.frequency_scale_hz
+            ax.plot(f_model / 1e3, rec.amplitude_m * (1 + r[:, 1]) * 1e6, "x", color=f"C{k}",
+                    label=f"{label}: model")
+        ax.set_xlabel("frequency (kHz)")
+        ax.set_ylabel("amplitude (um)")
+        if self.records:
+            ax.legend(fontsize="small")
+        return ax
 
 
 def _scales(rod, names, start, records) -> np.ndarray:
@@ -377,6 +433,8 @@ def fit_sweeps(rod, records, parameters=("youngs_modulus_2",), *, start=None, mo
     values = dict(zip(names, (sol.x * scale).tolist()))
     stderr = dict(zip(names, (np.sqrt(np.maximum(np.diag(cov), 0.0)) * scale).tolist()))
     rms = float(np.sqrt(np.mean(sol.fun**2)))  # of both components of every point
+    residuals = objective.raw_residual(sol.x).reshape(-1, 2)
     return RodFit(names, values, start, stderr, s, identifiable,
                   tuple(n for n in names if n not in identifiable), _with(rod, values), rms,
-                  bool(sol.success), str(sol.message), objective.nfev)
+                  bool(sol.success), str(sol.message), objective.nfev, njev=int(sol.njev or 0), records=records,
+                  residuals=residuals, frequency_scale_hz=float(fscale))

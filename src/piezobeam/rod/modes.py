@@ -26,11 +26,13 @@ The scan runs in lambda0 (the frequency); the modes are orthogonal in the Love m
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any, ClassVar
 
 import numpy as np
 from scipy.optimize import brentq
 
 from ..errors import SolverError
+from ..results import ResultMixin, Status, json_value, new_axes
 from .law import RodLaw
 
 __all__ = ["RodModes", "rod_modes", "characteristic_matrix"]
@@ -62,7 +64,7 @@ def characteristic_matrix(lam0, left, right, k2, mu_left=0.0, mu_right=0.0, eps=
 
 
 @dataclass(frozen=True, eq=False)
-class RodModes:
+class RodModes(ResultMixin):
     """Mass-normalised exact modes phi_k(x) = a_k cos(beta_k x) + b_k sin(beta_k x).
 
     Attributes
@@ -78,7 +80,9 @@ class RodModes:
     success : bool
     message : str
     nfev : int
-        Determinant evaluations.
+        Determinant evaluations (also as ``counters``).
+    status : piezobeam.results.Status
+        SUCCESS (property; :func:`rod_modes` raises when it finds fewer roots than asked for).
     """
 
     lam: np.ndarray
@@ -92,10 +96,15 @@ class RodModes:
     nfev: int = 0
     _beta: np.ndarray = field(init=False, repr=False)
 
+    _counters: ClassVar[tuple[str, ...]] = ("nfev",)
+
     def __post_init__(self):
         object.__setattr__(self, "_beta", self.lam / self.length)
-        for arr in (self.lam, self.frequency_hz, self.a, self.b, self._beta):
-            arr.setflags(write=False)
+        super().__post_init__()
+
+    @property
+    def status(self) -> Status:
+        return Status.of(self.success, Status.NOT_CONVERGED)
 
     @property
     def n(self) -> int:
@@ -111,16 +120,14 @@ class RodModes:
         bx = np.outer(self._beta, np.atleast_1d(x))
         return self._beta[:, None] * (-self.a[:, None] * np.sin(bx) + self.b[:, None] * np.cos(bx))
 
-    def to_dict(self) -> dict:
-        return {"supports": list(self.supports), "lambda": self.lam.tolist(),
-                "frequency_hz": self.frequency_hz.tolist(), "success": self.success,
-                "message": self.message, "nfev": self.nfev}
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready (docs/rod.md, ``rod modes --json``)."""
+        return json_value({"supports": list(self.supports), "lambda": self.lam,
+                           "frequency_hz": self.frequency_hz, **self._core(), **self.counters})
 
-    def plot(self, ax=None):
+    def plot(self, ax: Any = None) -> Any:
         """Mode shapes over the length; returns the Axes."""
-        if ax is None:
-            from matplotlib.figure import Figure
-            ax = Figure().add_subplot()
+        ax = new_axes(ax)
         x = np.linspace(0.0, self.length, 201)
         for k, phi in enumerate(self.shape(x)):
             ax.plot(x * 1e3, phi / np.max(np.abs(phi)), label=f"{self.frequency_hz[k] / 1e3:.3f} kHz")

@@ -13,13 +13,15 @@ of the electric current, I = dQ/dt, what an experimenter on a rod measures.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from ..errors import SolverError
+from ..errors import ParameterError, SolverError
 from ..mhb import frequency_response
 from ..mhb.result import SteadyPath
+from ..results import ResultMixin, Status, json_value, new_axes
 from .ritz import rod_ritz
 
 __all__ = ["RodSweep", "sweep", "current_fundamental", "integrate", "TimeRun"]
@@ -50,7 +52,7 @@ def current_fundamental(model, coefficients, frequency_hz, voltage_v, samples=64
 
 
 @dataclass(frozen=True, eq=False)
-class RodSweep:
+class RodSweep(ResultMixin):
     """A rod's non-linear frequency response and the jumps of slow sweeps.
 
     Attributes
@@ -65,7 +67,13 @@ class RodSweep:
         Where the sweep up and the sweep down jump (NaN when there is no fold).
     voltage_v : float
     success : bool
+        The path ended where it should and has no fold or two (one S of the response in the band).
     message : str
+    status : piezobeam.results.Status
+        The path's status when it failed (property); NOT_CONVERGED when it completed with a
+        number of folds that a sweep up and down cannot be read from (the band cuts the S).
+    counters : dict
+        The path's: ``nfev``, ``njev``, ``steps``, ``rejected``.
     """
 
     path: SteadyPath
@@ -78,15 +86,23 @@ class RodSweep:
     success: bool
     message: str
 
-    def __post_init__(self):
-        for arr in (self.current_a, self.up_index, self.down_index):
-            arr.setflags(write=False)
+    @property
+    def status(self) -> Status:
+        if self.path.status is not Status.SUCCESS:
+            return self.path.status
+        return Status.of(self.success, Status.NOT_CONVERGED)
+
+    @property
+    def counters(self) -> dict[str, int]:
+        """The continuation's evaluation counts."""
+        return self.path.counters
 
     @property
     def folds(self):
         return [b for b in self.path.bifurcations if b.kind == "fold"]
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready (docs/rod.md, ``rod sweep --json``)."""
         p = self.path
 
         def curve(idx):
@@ -98,13 +114,14 @@ class RodSweep:
                 "sweep_down": curve(self.down_index),
                 "peak_strain": float(np.nanmax(p.peak_strain)),
                 "folds": [{"frequency_hz": b.frequency_hz, "amplitude_m": b.amplitude_m} for b in self.folds],
-                "success": self.success, "message": self.message, "nfev": p.nfev, "steps": p.steps}
+                **json_value({**self._core(), **self.counters})}
 
-    def plot(self, ax=None, quantity="amplitude"):
-        """Sweep up (solid) and down (dashed), amplitude (um) or current (mA); returns the Axes."""
-        if ax is None:
-            from matplotlib.figure import Figure
-            ax = Figure().add_subplot()
+    def plot(self, ax: Any = None, quantity: str = "amplitude") -> Any:
+        """Sweep up (solid) and down (dashed), ``quantity`` ``"amplitude"`` (um) or ``"current"``
+        (mA); returns the Axes."""
+        if quantity not in ("amplitude", "current"):
+            raise ParameterError("quantity", f"expected 'amplitude' or 'current', got {quantity!r}")
+        ax = new_axes(ax)
         y = self.path.amplitude_m * 1e6 if quantity == "amplitude" else self.current_a * 1e3
         f = self.path.frequency_hz / 1e3
         ax.plot(f[self.up_index], y[self.up_index], "-", label="sweep up")
@@ -164,6 +181,8 @@ def sweep(rod, *, voltage, band_hz, modes=3, harmonics=5, model=None, **options)
     n_folds = sum(b.kind == "fold" for b in path.bifurcations)
     message = path.message + (f"; sweep up jumps at {f_up:.2f} Hz, sweep down at {f_down:.2f} Hz"
                               if np.isfinite(f_up) else "; no jump")
+    if n_folds not in (0, 2):
+        message += f"; {n_folds} folds in the band (a sweep up and down is read from 0 or 2)"
     return RodSweep(path=path, current_a=current, up_index=up, down_index=down,
                     jump_up_hz=float(f_up), jump_down_hz=float(f_down), voltage_v=float(voltage),
                     success=bool(path.success and n_folds in (0, 2)), message=message)

@@ -8,11 +8,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import tomli_w
 
-from ..errors import ConfigError, PiezobeamError
+from ..errors import ConfigError, ParameterError, PiezobeamError
+from ..results import ResultMixin, Status, json_value, new_axes
 from .outputs import CaseModel
 from .paths import with_values
 
@@ -23,7 +25,7 @@ _FAILURES = (PiezobeamError, ValueError, ArithmeticError, np.linalg.LinAlgError)
 
 
 @dataclass(frozen=True)
-class BatchResult:
+class BatchResult(ResultMixin):
     """The results of consecutive cases.
 
     Attributes
@@ -41,6 +43,15 @@ class BatchResult:
         Time spent computing on the worker, s.
     cpu_seconds : float
         CPU time of the worker's process meanwhile, s (below ``seconds`` when the core is shared).
+    success : ndarray of bool, shape (n,)
+        Per case: valid, and every output computed (``reason`` empty) (property).
+    status : piezobeam.results.Status
+        SUCCESS when every case succeeded, else NOT_CONVERGED (property; ``reason`` says why
+        each other case did not).
+    message : str
+        How many cases were invalid or had a failed output (property).
+    counters : dict
+        Empty: the outputs' solvers keep their own counts.
     """
 
     start: int
@@ -49,6 +60,55 @@ class BatchResult:
     reason: np.ndarray
     seconds: float
     cpu_seconds: float = 0.0
+
+    def __post_init__(self):
+        super().__post_init__()
+        for name, values in self.values.items():
+            self.values[name] = values.view()
+            self.values[name].setflags(write=False)
+
+    @property
+    def success(self) -> np.ndarray:
+        ok = ~np.asarray(self.invalid, bool) & (np.asarray(self.reason) == "")
+        ok.setflags(write=False)
+        return ok
+
+    @property
+    def status(self) -> Status:
+        return Status.of(bool(np.all(self.success)), Status.NOT_CONVERGED)
+
+    @property
+    def message(self) -> str:
+        invalid = int(np.sum(self.invalid))
+        failed = int(np.sum(~self.success)) - invalid
+        return f"{len(self.invalid)} cases from {self.start}: {invalid} invalid, {failed} with a failed output"
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready: how the batch ended, its fields, and the per-case ``success``."""
+        return json_value({**self._core(), "success_per_case": self.success, "start": self.start,
+                           "values": self.values, "invalid": self.invalid, "reason": self.reason,
+                           "seconds": self.seconds, "cpu_seconds": self.cpu_seconds})
+
+    def plot(self, ax: Any = None, variable: str | None = None) -> Any:
+        """An output ``variable`` (default the first) against the case index, cases where it
+        was not computed marked at the bottom; returns the Axes."""
+        if not self.values:
+            raise ParameterError("variable", "the batch has no output variables")
+        name = next(iter(self.values)) if variable is None else variable
+        if name not in self.values:
+            raise ParameterError("variable", f"{name!r} is not an output of the batch; it has {', '.join(self.values)}")
+        ax = new_axes(ax)
+        case = self.start + np.arange(len(self.invalid))
+        v = np.asarray(self.values[name], float)
+        ax.plot(case, v, "o", ms=3, label=name)
+        missing = ~np.isfinite(v)
+        if missing.any():
+            low = np.nanmin(v) if np.isfinite(v).any() else 0.0
+            ax.plot(case[missing], np.full(missing.sum(), low), "x", color="0.4", label="not computed")
+        ax.set_xlabel("case")
+        ax.set_ylabel(name)
+        ax.legend(fontsize="small")
+        return ax
 
 
 def case_system(study, values):

@@ -14,9 +14,11 @@ import math
 import os
 import time
 from dataclasses import asdict, dataclass
+from typing import Any, ClassVar
 
 import numpy as np
 
+from ..results import ResultMixin, Status, json_value, new_axes
 from .cases import evaluate_batch, warm_up
 from .store import ResultStore
 
@@ -31,7 +33,7 @@ _BATCHES_PER_WORKER = 4
 
 
 @dataclass(frozen=True)
-class StudyRun:
+class StudyRun(ResultMixin):
     """What a run did.
 
     Attributes
@@ -58,6 +60,10 @@ class StudyRun:
     success : bool
         True when every batch is in the store.
     message : str
+    status : piezobeam.results.Status
+        SUCCESS, or NOT_CONVERGED when batches are missing from the store (property).
+    counters : dict
+        ``computed``: the batches this run evaluated.
     """
 
     store: str
@@ -75,8 +81,36 @@ class StudyRun:
     success: bool
     message: str
 
-    def to_dict(self) -> dict:
-        return asdict(self)
+    _counters: ClassVar[tuple[str, ...]] = ("computed",)
+
+    @property
+    def status(self) -> Status:
+        return Status.of(self.success, Status.NOT_CONVERGED)
+
+    def to_dict(self) -> dict[str, Any]:
+        """Every field, and ``status`` (docs/json.md, ``study --json``: ``run``)."""
+        return json_value({**asdict(self), "status": self.status})
+
+    def plot(self, ax: Any = None, variable: str | None = None) -> Any:
+        """Histogram of an output ``variable`` of the store (default the first) over its valid
+        computed cases, with the 5/50/95 % quantiles; returns the Axes.
+
+        Raises
+        ------
+        ConfigError
+            If the store is gone (ParameterError when it has no variable of that name).
+        """
+        from ..errors import ParameterError
+        from .report import plot_histogram
+        from .store import open_results
+
+        ds = open_results(self.store)
+        names = [str(v) for v in ds.data_vars if "output" in ds[v].attrs]
+        name = names[0] if variable is None and names else variable
+        if name not in names:
+            raise ParameterError("variable", f"{name!r} is not an output variable of the store {self.store}; "
+                                 f"it has {', '.join(names) or 'none'}")
+        return plot_histogram(ds, name, ax=new_axes(ax))
 
 
 def default_batch_size(cases: int, workers: int) -> int:
