@@ -51,6 +51,20 @@ def test_failure_is_isolated_and_reported(mixed):
     assert 'data-step="broken" data-status="failed"' in html
 
 
+def test_result_reads_as_summary_json_says(mixed):
+    """The result's status, counters and per-step record against the file the report wrote."""
+    from piezobeam.results import Status
+
+    result, _ = mixed
+    summary = json.loads(result.summary.read_text())
+    d = result.to_dict()
+    assert result.success is summary["ok"] is False and result.status is Status.NOT_CONVERGED
+    assert d["status"] == "not_converged" and d["n_steps"] == summary["n_steps"] == 2
+    assert d["n_failed"] == summary["n_failed"] == 1
+    assert json.loads(json.dumps(d))["steps"] == summary["steps"]
+    assert result.message == "1/2 steps ok; broken failed: RuntimeError: injected failure"
+
+
 def test_successful_step_writes_every_file(mixed):
     result, _ = mixed
     out = result.out_dir

@@ -51,6 +51,23 @@ def test_fit_recovers_the_assumed_values_from_a_start_half_off(records):
     assert fit.to_dict()["units"]["youngs_modulus_2"] == "Pa"
 
 
+def test_a_fit_keeps_its_residuals_and_counts(records):
+    """The residuals a stopped fit keeps (NaN where no branch reaches a point) are those its
+    least-squares solver ended on: their RMS, with the solver's stand-in for NaN, is
+    ``residual_rms``, which comes from the solver's own residual vector."""
+    from piezobeam.results import Status
+
+    fit = fit_sweeps(HALF_OFF, records, NAMES, harmonics=1, max_nfev=2)
+    assert fit.residuals.shape == (sum(r.frequency_hz.size for r in records), 2)
+    filled = np.where(np.isfinite(fit.residuals), fit.residuals, 1e3)
+    assert fit.residual_rms == pytest.approx(np.sqrt(np.mean(filled**2)), rel=1e-12)
+    assert not fit.success and fit.status is Status.NOT_CONVERGED
+    assert fit.counters == {"nfev": fit.nfev, "njev": fit.njev} and fit.njev >= 1
+    assert fit.records == tuple(records) and fit.frequency_scale_hz == pytest.approx(60.0)
+    ax = fit.plot()
+    assert len(ax.lines) == 2 * len(records)
+
+
 def test_the_misfit_is_a_smooth_function_of_the_parameters(records):
     """Central differences of the residuals in E_c^(2) converge at their order, h^2 (the
     differences of successive halvings shrink by 4): the states are solved at the data
