@@ -249,6 +249,56 @@ def _report_result(tmp_path):
     return run_report(_system(), tmp_path / "report", steps=steps)
 
 
+@functools.cache
+def _fit_result():
+    from piezobeam.identify import fit, synthesize
+
+    data = synthesize(_system(), np.linspace(10, 100, 6), frequency_hz=15.42, noise=0.01, seed=1, modal=_modal())
+    return fit(_system(), data, ["d31_2"], modal=_modal(), noise=0.01, starts=1)
+
+
+def _joint_result():
+    from piezobeam.identify import Experiment, fit_experiments
+    from piezobeam.identify.observations import parse_harmonics
+
+    data = parse_harmonics("voltage_V,frequency_Hz,amplitude_mm,point_mm,amplitude1_se_mm\n"
+                           "10,15.5,0.1,370,1e-4\n20,15.5,0.2,370,1e-4\n", "<table>")
+    return fit_experiments([Experiment("a", _system(), data, modes=1)], shared=["d31_2"])
+
+
+def _profile_result():
+    from piezobeam.identify import profile_intervals
+
+    return profile_intervals(_fit_result(), max_steps=4)
+
+
+def _posterior():
+    pytest.importorskip("emcee")
+    from piezobeam.identify import sample_posterior
+
+    return sample_posterior(_fit_result(), steps=20)
+
+
+def _design_result():
+    from piezobeam.identify import Candidate, design_experiment
+
+    candidate = Candidate("one point", voltages=(20.0,), frequency_ratios=(1.0,), point=0.37)
+    return design_experiment(_system(), ["alpha"], candidates=[candidate])
+
+
+def _spectrum():
+    from piezobeam.mhb.models.ritz import ritz_model
+    from piezobeam.rom.electrostriction import periodic_state
+
+    return periodic_state(ritz_model(_rom(), point=0.37), frequency_hz=15.0, voltage=10.0, harmonics=3)
+
+
+def _rival_coefficient():
+    from piezobeam.rom.electrostriction import rival_coefficient
+
+    return rival_coefficient(_system(), frequency_hz=15.5, voltage=10.0)  # the symmetric pair: no solution
+
+
 # name -> builder; a builder may take pytest's ``tmp_path`` (for results that write files)
 RESULTS = {
     "modal.ModalResult": _modal,
@@ -278,6 +328,13 @@ RESULTS = {
     "study.StudyRun": _study_run,
     "study.BatchResult": _batch_result,
     "report.ReportResult": _report_result,
+    "identify.FitResult": _fit_result,
+    "identify.JointFitResult": _joint_result,
+    "identify.ProfileResult": _profile_result,
+    "identify.Posterior": _posterior,
+    "identify.DesignResult": _design_result,
+    "rom.Spectrum": _spectrum,
+    "rom.RivalCoefficient": _rival_coefficient,
 }
 
 
@@ -316,16 +373,8 @@ def test_is_a_solver_result_with_a_status_that_agrees_with_success(result):
     assert isinstance(counters, dict) and all(isinstance(v, int) for v in counters.values())
 
 
-# counters that a result's to_dict() cannot show because a data key of the same name (a stable
-# --json key, docs/json.md) takes their place
-SHADOWED = {"hb.AmplitudeVoltage": "'points' is the list of states per voltage, hiding the counter 'points'"}
-
-
 @each_result
-def test_to_dict_is_json_and_holds_the_core_and_the_counters(result, request):
-    name = request.node.callspec.params["result"]
-    if name in SHADOWED:
-        request.applymarker(pytest.mark.xfail(reason=SHADOWED[name], strict=True))
+def test_to_dict_is_json_and_holds_the_core_and_the_counters(result):
     d = json.loads(json.dumps(result.to_dict(), allow_nan=False))
     assert d["success"] == bool(np.all(result.success))
     assert Status(d.get("result_status", d["status"])) is result.status
@@ -361,11 +410,15 @@ def test_the_table_holds_every_public_result_of_the_packages_on_the_protocol():
 
     covered = {name.split(".")[1] for name in RESULTS}
     missing = []
-    for pkg in ("modal", "hb", "mhb", "integrate", "fem", "records", "rod", "geometry", "study", "report"):
-        module = importlib.import_module(f"piezobeam.{pkg}")
+    packages = {pkg: f"piezobeam.{pkg}" for pkg in ("modal", "hb", "mhb", "integrate", "fem", "records", "rod",
+                                                   "geometry", "study", "report", "identify")}
+    packages["rom"] = "piezobeam.rom.electrostriction"
+    for pkg, module_name in packages.items():
+        module = importlib.import_module(module_name)
         for name in getattr(module, "__all__", ()):
             obj = getattr(module, name)
-            result_class = inspect.isclass(obj) and not issubclass(obj, enum.Enum) and hasattr(obj, "to_dict")
+            result_class = (inspect.isclass(obj) and not issubclass(obj, enum.Enum) and hasattr(obj, "to_dict")
+                            and "success" in getattr(obj, "__dataclass_fields__", {}) | vars(obj))
             if result_class and isinstance(getattr(obj, "status", None), property) and name not in covered:
                 missing.append(f"{pkg}.{name}")
     assert not missing

@@ -70,17 +70,28 @@ class SolverResult(Protocol):
     def plot(self, ax: Any = None) -> Any: ...
 
 
+def _read_only(value: Any) -> Any:
+    """A read-only view of an ndarray; a tuple of them as a tuple of views; else ``value``."""
+    if isinstance(value, np.ndarray):
+        view = value.view()
+        view.setflags(write=False)
+        return view
+    if type(value) is tuple and any(isinstance(v, np.ndarray) for v in value):
+        return tuple(_read_only(v) for v in value)
+    return value
+
+
 def freeze_arrays(obj: Any) -> None:
-    """Replace every ndarray field of the dataclass ``obj`` by a read-only view of it.
+    """Replace every ndarray field of the dataclass ``obj``, and every ndarray in a tuple field,
+    by a read-only view of it.
 
     A view, so the caller's own array is neither copied nor locked.
     """
     for f in fields(obj):
         value = getattr(obj, f.name)
-        if isinstance(value, np.ndarray):
-            view = value.view()
-            view.setflags(write=False)
-            object.__setattr__(obj, f.name, view)
+        frozen = _read_only(value)
+        if frozen is not value:
+            object.__setattr__(obj, f.name, frozen)
 
 
 def json_value(value: Any) -> Any:

@@ -108,6 +108,11 @@ class AmplitudeVoltage(StatesView):
         ax.set_title(f"f = {self.omega / _plot.TWO_PI:.6g} Hz", fontsize="medium")
         return self._finish_plot(ax, "voltage amplitude U0 (V)")
 
+    @property
+    def counters(self) -> dict[str, int]:
+        """``voltages``: the voltages solved at (``points`` is the list of their states)."""
+        return {"voltages": int(self.states.count.size)}
+
     def to_dict(self) -> dict:
         """``points``: per voltage ``voltage_v``, ``frequency_hz`` and each state's
         ``amplitude_m``, ``stable``, ``peak_strain`` (as ``piezobeam response --json``); the
