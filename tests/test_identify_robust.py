@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import re
 from pathlib import Path
 
@@ -276,18 +277,19 @@ def test_noise_from_scatter_against_a_known_noise():
     assert sigma < 1e-12
 
 
-def test_zero_scatter_gives_no_noise_estimate_and_no_verdict():
-    # three measured points on a straight line: their scatter is exactly zero, which is no
-    # estimate of the noise (one pseudo-residual); the lack-of-fit test is not made, rather than
-    # an F of infinity calling any non-zero residual inconsistent
+def test_zero_scatter_is_exceeded_by_any_residual_and_says_so_in_words():
+    # three measured points on a straight line: their scatter is exactly zero, so any non-zero
+    # residual exceeds the noise it estimates (F infinite, p = 0: inconsistent, as for all-zero
+    # data); the message says so without an "inf" (the CLI prints it)
     from piezobeam.identify.goodness import goodness_of_fit
 
     x = np.array([10.0, 20.0, 30.0])
     y = 1e-4 * x
     gof = goodness_of_fit([np.array([0.01, -0.02, 0.01])], 1, [x], [y], [y])
-    assert gof.test == "lack-of-fit" and gof.noise == 0.0 and gof.statistic is None and gof.p_value is None
-    assert gof.consistent is None and "scatter of neighbouring points is zero" in gof.message
-    assert "inf" not in gof.message
+    assert gof.test == "lack-of-fit" and gof.noise == 0.0 and gof.statistic == np.inf and gof.p_value == 0.0
+    assert gof.consistent is False and "scatter of neighbouring points of exactly zero" in gof.message
+    assert not re.search(r"\b(inf|nan)\b", gof.message)
+    assert json.loads(json.dumps(gof.to_dict()))["statistic"] is None
 
 
 def test_runs_test_closed_form_and_calibration():

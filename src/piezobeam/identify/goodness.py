@@ -130,10 +130,10 @@ def goodness_of_fit(residuals, rank: int, curves_abscissa, curves_data, denomina
     if dof1 > 0 and stated:
         statistic, dof = float(r @ r) / sigma**2, (float(dof1),)
         p = float(stats.chi2.sf(statistic, dof1))
-    elif dof1 > 0 and m > 0 and sigma > 0:  # zero scatter (neighbours on straight lines): no estimate
+    elif dof1 > 0 and m > 0:
         dof = (float(dof1), 18.0 * m / 35.0)
-        statistic = s**2 / sigma**2
-        p = float(stats.f.sf(statistic, *dof))
+        statistic = s**2 / sigma**2 if sigma > 0 else math.inf  # zero scatter: any residual exceeds it
+        p = float(stats.f.sf(statistic, *dof)) if sigma > 0 else 0.0
     runs, expected, runs_p = runs_test(ordered)
     tested = [q for q in (p, runs_p) if q is not None]
     consistent = None if not tested else all(q >= LEVEL for q in tested)
@@ -146,12 +146,12 @@ def _message(test, stated, sigma, s, statistic, dof, p, runs, expected, runs_p, 
     if p is not None and stated:
         parts.append(f"chi-square {statistic:.4g} on {dof[0]:.0f} degrees of freedom against the stated "
                      f"noise {sigma:.3g} (p = {p:.3g})")
+    elif p is not None and sigma == 0:
+        parts.append(f"residual {s:.3g} against a scatter of neighbouring points of exactly zero (they lie on "
+                     "straight lines): any residual exceeds it (p = 0)")
     elif p is not None:
         parts.append(f"residual {s:.3g} against the noise {sigma:.3g} estimated from the scatter of "
                      f"neighbouring points: F = {statistic:.3g} (p = {p:.3g})")
-    elif sigma == 0:
-        parts.append("the scatter of neighbouring points is zero (they lie on straight lines), so it gives "
-                     "no noise to compare the residual with")
     else:
         parts.append("too few points to compare the residual with the noise")
     if runs_p is not None:
