@@ -6,8 +6,16 @@ import click
 
 from ..hb.mode import MAX_MODE
 from .common import busy, check_outputs, emit_json, json_option, plot_option, quantity, save_figure, system_argument
-from .steady import (DEFAULT_HARMONICS, harmonics_option, model_options, path_json, print_path, require_points,
-                     steady_setup, warn_if_ended_early)
+from .steady import (
+    DEFAULT_HARMONICS,
+    harmonics_option,
+    model_options,
+    path_json,
+    print_path,
+    require_points,
+    steady_setup,
+    warn_if_ended_early,
+)
 
 __all__ = ["command"]
 

@@ -8,9 +8,18 @@ import click
 
 from ..identify.design import design_experiment, read_candidates
 from ..identify.parameters import check_names
+from .common import (
+    busy,
+    check_outputs,
+    emit_json,
+    finite_float,
+    json_option,
+    plot_option,
+    resolve_system,
+    save_figure,
+    system_argument,
+)
 from .identify import _starts
-from .common import (busy, check_outputs, emit_json, finite_float, json_option, plot_option, resolve_system,
-                     save_figure, system_argument)
 
 __all__ = ["command"]
 

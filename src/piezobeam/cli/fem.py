@@ -6,8 +6,21 @@ import click
 
 from ..errors import SolverError
 from ..fem import FEModel, amplitude_curve, fe_modes
-from .common import (busy, check_outputs, emit_json, hertz, json_option, number, plot_option, progress,
-                     quantity, resolve_system, save_figure, system_argument, voltages_option)
+from .common import (
+    busy,
+    check_outputs,
+    emit_json,
+    hertz,
+    json_option,
+    number,
+    plot_option,
+    progress,
+    quantity,
+    resolve_system,
+    save_figure,
+    system_argument,
+    voltages_option,
+)
 
 __all__ = ["command"]
 

@@ -14,12 +14,19 @@ import numpy as np
 
 from ..errors import PiezobeamError
 from ..hb import frequency_response
-from .common import (busy, check_outputs, emit_json, json_option, plot_option, quantity, save_figure,
-                     system_argument)
 from . import response as _response
+from .common import busy, check_outputs, emit_json, json_option, plot_option, quantity, save_figure, system_argument
 from .response import header, mode_options, setup_mode
-from .steady import (DEFAULT_HARMONICS, harmonics_option, model_options, path_json, print_path, require_points,
-                     steady_setup, warn_if_ended_early)
+from .steady import (
+    DEFAULT_HARMONICS,
+    harmonics_option,
+    model_options,
+    path_json,
+    print_path,
+    require_points,
+    steady_setup,
+    warn_if_ended_early,
+)
 
 __all__ = ["command"]
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import click
 
@@ -12,8 +13,17 @@ from ..identify.parameters import QUANTITIES, check_names
 from ..identify.problem import check_points
 from ..system import dumps
 from ..system.units import to_si
-from .common import (busy, check_outputs, emit_json, figure_path, json_option, plot_option, progress, quantity,
-                     resolve_system)
+from .common import (
+    busy,
+    check_outputs,
+    emit_json,
+    figure_path,
+    json_option,
+    plot_option,
+    progress,
+    quantity,
+    resolve_system,
+)
 
 __all__ = ["command"]
 
@@ -67,8 +77,8 @@ __all__ = ["command"]
               help="Corner plot of the posterior samples (with --posterior).")
 @json_option
 @plot_option
-def command(data, manifest, separate, config, names, start_text, material, point, loss, f_scale, residuals, starts, seed,
-            noise, calibrate_frequency, natural_frequency, convention, validate_paths, validation_plot,
+def command(data, manifest, separate, config, names, start_text, material, point, loss, f_scale, residuals, starts,
+            seed, noise, calibrate_frequency, natural_frequency, convention, validate_paths, validation_plot,
             write_config, profile, posterior, corner_plot, as_json, plot_path, force):
     """Fit material parameters to measured curves DATA.csv ... (docs/identification.md).
 
@@ -185,7 +195,7 @@ def _starts(text, option="--start", allow_labels=False):
 
 def _intervals(result, profile, posterior, corner_plot, seed) -> dict:
     """Profile intervals and posterior samples asked for, by key (the JSON keys)."""
-    out = {}
+    out: dict[str, Any] = {}
     if profile:
         from ..identify import profile_intervals
 

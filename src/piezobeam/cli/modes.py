@@ -4,8 +4,17 @@ from __future__ import annotations
 
 import click
 
-from .common import (busy, check_outputs, emit_json, hertz, json_option, plot_option, resolve_system,
-                     save_figure, system_argument)
+from .common import (
+    busy,
+    check_outputs,
+    emit_json,
+    hertz,
+    json_option,
+    plot_option,
+    resolve_system,
+    save_figure,
+    system_argument,
+)
 
 __all__ = ["command"]
 

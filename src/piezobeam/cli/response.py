@@ -14,13 +14,34 @@ import click
 import numpy as np
 
 from ..errors import PiezobeamError
-
 from ..hb import amplitude_vs_voltage, harmonic_balance
 from ..hb.mode import MAX_MODE, mode_oscillator
-from .common import (busy, check_outputs, emit_json, finite_float, json_option, number, plot_option, progress,
-                     quantity, resolve_system, save_figure, system_argument, voltages_option)
-from .steady import (DEFAULT_HARMONICS, harmonics_option, model_options, path_json, print_path, require_points,
-                     states_at, steady_setup, warn_if_ended_early)
+from .common import (
+    busy,
+    check_outputs,
+    emit_json,
+    finite_float,
+    json_option,
+    number,
+    plot_option,
+    progress,
+    quantity,
+    resolve_system,
+    save_figure,
+    system_argument,
+    voltages_option,
+)
+from .steady import (
+    DEFAULT_HARMONICS,
+    harmonics_option,
+    model_options,
+    path_json,
+    print_path,
+    require_points,
+    states_at,
+    steady_setup,
+    warn_if_ended_early,
+)
 
 __all__ = ["command", "mode_options", "setup_mode"]
 

@@ -8,8 +8,19 @@ import click
 import numpy as np
 
 from ..errors import PiezobeamError, SolverError
-from .common import (check_outputs, emit_json, finite_float, json_option, plot_option, progress, quantity,
-                     resolve_system, save_figure, system_argument, whole_number)
+from .common import (
+    check_outputs,
+    emit_json,
+    finite_float,
+    json_option,
+    plot_option,
+    progress,
+    quantity,
+    resolve_system,
+    save_figure,
+    system_argument,
+    whole_number,
+)
 
 __all__ = ["command"]
 

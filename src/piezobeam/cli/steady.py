@@ -244,7 +244,7 @@ def states_at(path, setup: SteadySetup, voltages) -> list:
         mags = harmonic_magnitudes(coef)
         peaks = peak_values(coef)
         strain = _strain_of(setup, b, [x for x, _ in found], peaks)
-        order = np.argsort(mags[:, 1], kind="stable") if len(found) else []
+        order = np.argsort(mags[:, 1], kind="stable") if len(found) else np.zeros(0, dtype=int)
         out.append({"voltage_v": float(v), "frequency_hz": omega / (2 * math.pi),
                     "amplitude_m": [float(mags[k, 1]) for k in order],
                     "harmonics_m": [mags[k].tolist() for k in order],
