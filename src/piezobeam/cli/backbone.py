@@ -36,7 +36,7 @@ __all__ = ["command"]
 @json_option
 @plot_option
 def command(file, mode, amplitude_max, harmonics, point, convention, modes, fem, elements, as_json, plot_path,
-            force):
+            force) -> None:
     """Backbone of mode K: free undamped periodic motions, continued in amplitude.
 
     FILE is a system file (default: the paper's set-up; the single-mode equation (26) of mode

@@ -5,8 +5,10 @@ from __future__ import annotations
 import json
 import math
 import sys
+from collections.abc import Callable, Iterable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from typing import Any, TypeVar
 
 import click
 import numpy as np
@@ -19,29 +21,32 @@ __all__ = ["system_argument", "json_option", "plot_option", "force_option", "vol
            "emit_json", "quantity", "progress", "busy", "check_outputs", "save_figure", "finite_float",
            "whole_number", "hertz", "number"]
 
+# A command function (or a command) that an option decorator returns as it was given.
+F = TypeVar("F", bound=Callable[..., Any])
 
-def system_argument(f):
+
+def system_argument(f: F) -> F:
     """Optional FILE argument: a system TOML file; the paper's set-up when omitted."""
     return click.argument("file", required=False, type=click.Path(dir_okay=False, path_type=Path))(f)
 
 
-def json_option(f):
+def json_option(f: F) -> F:
     return click.option("--json", "as_json", is_flag=True, help="Print machine-readable JSON (docs/json.md).")(f)
 
 
-def voltages_option(f):
+def voltages_option(f: F) -> F:
     """--voltage V, repeatable: the voltage amplitudes U0 to solve for."""
     return click.option("--voltage", "voltages", type=quantity("voltage", minimum=0), multiple=True,
                         required=True, help="Voltage amplitude U0, V (repeat for several).")(f)
 
 
-def _figure_formats() -> dict:
+def _figure_formats() -> dict[str, str]:
     from matplotlib.backend_bases import FigureCanvasBase
 
     return FigureCanvasBase.get_supported_filetypes()
 
 
-def figure_path(ctx, param, value):
+def figure_path(ctx: click.Context, param: click.Parameter, value: Path | None) -> Path | None:
     """A click callback: ``value`` if its suffix names a figure format matplotlib writes."""
     if value is None:
         return None
@@ -53,20 +58,21 @@ def figure_path(ctx, param, value):
     return value
 
 
-def force_option(f):
+def force_option(f: F) -> F:
     """--force: replace existing output files (an input file is never replaced)."""
     return click.option("--force", is_flag=True,
                         help="Replace existing output files (never an input file).")(f)
 
 
-def plot_option(f):
+def plot_option(f: F) -> F:
     """--plot FILE (a figure format checked at once) and --force."""
     f = click.option("--plot", "plot_path", type=click.Path(dir_okay=False, path_type=Path),
                      callback=figure_path, help="Write a figure to this PNG (or SVG/PDF) file.")(f)
     return force_option(f)
 
 
-def check_outputs(outputs, inputs=(), force: bool = False) -> None:
+def check_outputs(outputs: Iterable[str | Path | None], inputs: Iterable[str | Path | None] = (),
+                  force: bool = False) -> None:
     """Refuse to write an output that is an input, or that exists without ``force``.
 
     Called before any computation, so that a refusal costs nothing.
@@ -89,18 +95,18 @@ def check_outputs(outputs, inputs=(), force: bool = False) -> None:
             raise PiezobeamError(f"{out}: exists; use --force to replace it")
 
 
-def save_figure(figure, path: Path) -> None:
+def save_figure(figure: Any, path: Path) -> None:
     """Save a matplotlib Figure (or the figure of an Axes) to ``path``."""
     figure = getattr(figure, "figure", figure)
     figure.savefig(path, dpi=150)
 
 
-def finite_float(minimum: float | None = None, strictly: bool = False, maximum: float | None = None):
+def finite_float(minimum: float | None = None, strictly: bool = False, maximum: float | None = None) -> FiniteFloat:
     """A click float type that refuses NaN and infinities (and values outside the bounds)."""
     return FiniteFloat(minimum, strictly, maximum)
 
 
-def whole_number(minimum: int | None = None, maximum: int | None = None):
+def whole_number(minimum: int | None = None, maximum: int | None = None) -> WholeNumber:
     """A click integer type that also reads integral numbers written like ``1e10``."""
     return WholeNumber(minimum, maximum)
 
@@ -108,10 +114,10 @@ def whole_number(minimum: int | None = None, maximum: int | None = None):
 class WholeNumber(click.ParamType):
     name = "integer"
 
-    def __init__(self, minimum=None, maximum=None):
+    def __init__(self, minimum: int | None = None, maximum: int | None = None) -> None:
         self.minimum, self.maximum = minimum, maximum
 
-    def convert(self, value, param, ctx):
+    def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> int:
         if isinstance(value, int) and not isinstance(value, bool):
             n = value
         else:
@@ -136,10 +142,10 @@ class WholeNumber(click.ParamType):
 class FiniteFloat(click.ParamType):
     name = "number"
 
-    def __init__(self, minimum=None, strictly=False, maximum=None):
+    def __init__(self, minimum: float | None = None, strictly: bool = False, maximum: float | None = None) -> None:
         self.minimum, self.strictly, self.maximum = minimum, strictly, maximum
 
-    def convert(self, value, param, ctx):
+    def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> float:
         try:
             v = float(value)
         except (TypeError, ValueError):
@@ -171,7 +177,7 @@ def resolve_system(file: Path | None, convention: str | None = None) -> PiezoBea
     return system
 
 
-def _clean(obj):
+def _clean(obj: Any) -> Any:
     if isinstance(obj, dict):
         return {str(k): _clean(v) for k, v in obj.items()}
     if isinstance(obj, (list, tuple)):
@@ -197,14 +203,14 @@ class Quantity(click.ParamType):
     """A command-line number with an optional unit, e.g. ``370 mm`` or ``0.37``."""
 
     def __init__(self, kind: str, minimum: float | None = None, strictly: bool = False,
-                 maximum: float | None = None):
+                 maximum: float | None = None) -> None:
         self.kind = kind
         self.minimum = minimum
         self.strictly = strictly
         self.maximum = MAXIMA.get(kind) if maximum is None else maximum
         self.name = kind
 
-    def convert(self, value, param, ctx):
+    def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> float:
         if isinstance(value, float):
             return value
         try:
@@ -236,7 +242,7 @@ def quantity(kind: str, minimum: float | None = None, strictly: bool = False) ->
 
 
 @contextmanager
-def progress(total: int, description: str, enabled: bool = True):
+def progress(total: int, description: str, enabled: bool = True) -> Iterator[Callable[..., None]]:
     """A rich progress bar on stderr (elapsed time, a spinner), or a silent stand-in.
 
     Yields ``advance(n=1)``.  Shown for a single item too, so that a long single run
@@ -264,7 +270,7 @@ def progress(total: int, description: str, enabled: bool = True):
 
 
 @contextmanager
-def busy(description: str, enabled: bool = True):
+def busy(description: str, enabled: bool = True) -> Iterator[None]:
     """A spinner with the elapsed time on stderr while a computation without progress hook runs."""
     with progress(1, description, enabled) as advance:
         yield

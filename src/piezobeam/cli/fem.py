@@ -7,6 +7,7 @@ import click
 from ..errors import SolverError
 from ..fem import FEModel, amplitude_curve, fe_modes
 from .common import (
+    F,
     busy,
     check_outputs,
     emit_json,
@@ -25,14 +26,14 @@ from .common import (
 __all__ = ["command"]
 
 
-def _elements_option(f):
+def _elements_option(f: F) -> F:
     return click.option("--elements", type=click.IntRange(min=1), default=None,
                         help="Total number of elements, spread over the segments in proportion to "
                              "length; default: the paper's mesh (3 per patch, 10 elsewhere).")(f)
 
 
 @click.group("fem")
-def command():
+def command() -> None:
     """Cubic Hermite beam elements on the same enthalpy (independent check of the Ritz model)."""
 
 
@@ -42,7 +43,7 @@ def command():
 @click.option("--count", type=click.IntRange(1, 1000), default=5, show_default=True, help="Number of modes.")
 @json_option
 @plot_option
-def modes(file, elements, count, as_json, plot_path, force):
+def modes(file, elements, count, as_json, plot_path, force) -> None:
     """Natural frequencies of the FE model (short-circuited electrodes)."""
     check_outputs([plot_path], [file], force)
     system = resolve_system(file)
@@ -79,7 +80,7 @@ def modes(file, elements, count, as_json, plot_path, force):
 @json_option
 @plot_option
 def response(file, frequency, voltages, point, elements, periods, steps, richardson, convention,
-             as_json, plot_path, force):
+             as_json, plot_path, force) -> None:
     """Steady-state response by Newmark time integration of the non-linear FE model.
 
     Prints the fundamental amplitude at the point, the peak deflection, the 2nd and 3rd
@@ -106,7 +107,7 @@ def response(file, frequency, voltages, point, elements, periods, steps, richard
     _print(model, system, results)
 
 
-def _print(model, system, results):
+def _print(model, system, results) -> None:
     first = results[0]
     click.echo(f"FE model: {model.mesh.n_elements} elements, x = {first.point:g} m, "
                f"{first.frequency_hz:.6g} Hz, convention {system.convention}")
@@ -122,7 +123,7 @@ def _print(model, system, results):
         click.echo(f"note: {note}")
 
 
-def _plot(results, path):
+def _plot(results, path) -> None:
     if len(results) == 1:
         save_figure(results[0].plot_overview(), path)
         return

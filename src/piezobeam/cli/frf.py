@@ -8,6 +8,7 @@ band (:func:`piezobeam.mhb.frequency_response`).
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import click
 import numpy as np
@@ -48,7 +49,7 @@ __all__ = ["command"]
 @plot_option
 @click.pass_context
 def command(ctx, file, voltage, band, points, point, mode, convention, strain_limit, harmonics, modes, fem,
-            elements, jumps_wanted, as_json, plot_path, force):
+            elements, jumps_wanted, as_json, plot_path, force) -> None:
     """Frequency response of mode K: every branch, its stability and the jump frequencies.
 
     Amplitudes are those of the fundamental harmonic at the point; jumps are the vertical
@@ -91,7 +92,7 @@ def command(ctx, file, voltage, band, points, point, mode, convention, strain_li
     _print(setup, system, result, count, jumps, voltage)
 
 
-def _print(setup, system, result, count, jumps, voltage):
+def _print(setup, system, result, count, jumps, voltage) -> None:
     click.echo(f"{header(setup, system)}, U0 = {voltage:g} V")
     A = result.amplitude_at_point
     peak = np.nanmax(np.where(np.isfinite(A), A, np.nan)) if np.isfinite(A).any() else float("nan")
@@ -109,7 +110,7 @@ def _print(setup, system, result, count, jumps, voltage):
 
 
 def _continued(file, voltage, band, point, mode, convention, strain_limit, harmonics, modes, fem, elements,
-               as_json, plot_path, jumps_wanted=False):
+               as_json, plot_path, jumps_wanted=False) -> None:
     from ..mhb import frequency_response as continued_response
 
     setup = steady_setup(file, mode=mode, modes=modes, fem=fem, elements=elements, point=point,
@@ -136,7 +137,7 @@ def _continued(file, voltage, band, point, mode, convention, strain_limit, harmo
     warn_if_ended_early(path)
 
 
-def _sweep_jumps(path, model, as_json):
+def _sweep_jumps(path: Any, model: Any, as_json: bool) -> tuple[list[dict[str, Any]], bool]:
     """The jumps of slow sweeps at the path's folds (time integration from each fold), and whether computed."""
     from ..mhb import jump_destinations
     from ..mhb.model import is_sparse_model

@@ -36,7 +36,7 @@ __all__ = ["command"]
 @json_option
 @plot_option
 def command(records, count, reference, tol, min_periods, point, unit, out, sweep, discard, as_json, plot_path,
-            force):
+            force) -> None:
     """Extract the steady-state harmonics of the time RECORDS (CSV or HDF5 files, directories).
 
     The transient of every record is found and discarded; the harmonics 0..H of the

@@ -19,6 +19,9 @@ import importlib
 import os
 import sys
 import warnings
+from collections.abc import Callable, Sequence
+from types import FrameType
+from typing import Any, NoReturn, TypeVar
 
 import click
 
@@ -27,6 +30,8 @@ from ..errors import ConfigError, PiezobeamError, SolverError
 __all__ = ["cli", "main", "EXIT_OK", "EXIT_FAILED", "EXIT_USAGE", "EXIT_INTERRUPTED"]
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
+
+T = TypeVar("T")
 
 # Each module defines ``command``, a click command or group of the module's name.  They
 # are imported when used, so that a command loads only the libraries it needs.
@@ -84,7 +89,7 @@ def _exit_code(err: BaseException, source: str | None = None) -> tuple[int, str]
     return EXIT_FAILED, f"error: unexpected {type(err).__name__}: {err} (please report this)"
 
 
-def _guarded(call, ctx=None):
+def _guarded(call: Callable[[], T], ctx: click.Context | None = None) -> T:
     """Run ``call()``: exceptions become one line and an exit status; numerical warnings hidden."""
     import numpy as np
 
@@ -104,24 +109,24 @@ def _guarded(call, ctx=None):
 
 
 class _LazyGroup(click.Group):
-    def list_commands(self, ctx):
+    def list_commands(self, ctx: click.Context) -> list[str]:
         return list(_COMMANDS)
 
-    def get_command(self, ctx, name):
+    def get_command(self, ctx: click.Context, name: str) -> click.Command | None:
         if name not in _COMMANDS:
             return None
         return importlib.import_module(f"{__package__}.{name.replace('-', '_')}").command
 
-    def parse_args(self, ctx, args):
+    def parse_args(self, ctx: click.Context, args: list[str]) -> list[str]:
         return _guarded(lambda: super(_LazyGroup, self).parse_args(ctx, args), ctx)
 
-    def invoke(self, ctx):
+    def invoke(self, ctx: click.Context) -> Any:
         return _guarded(lambda: super(_LazyGroup, self).invoke(ctx), ctx)
 
 
 @click.group(cls=_LazyGroup, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(package_name="piezobeam")
-def cli():
+def cli() -> None:
     """Model, simulate and identify piezo-beam systems with non-linear piezoceramics.
 
     Commands take a system FILE (TOML, docs/file-format.md; for identify: --config FILE);
@@ -131,11 +136,11 @@ def cli():
     """
 
 
-def _interrupt(signum, frame):
+def _interrupt(signum: int, frame: FrameType | None) -> NoReturn:
     raise KeyboardInterrupt
 
 
-def main(argv=None) -> int:
+def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line with ``argv`` (default: sys.argv[1:]); returns the exit status.
 
     A termination request (SIGTERM) is handled like Ctrl-C, so that a report being written

@@ -25,7 +25,7 @@ __all__ = ["command"]
               help="Number of modes (a positive integer; rigid-body modes included).")
 @json_option
 @plot_option
-def command(file, count, as_json, plot_path, force):
+def command(file, count, as_json, plot_path, force) -> None:
     """Exact natural frequencies of system FILE (default: the paper's set-up).
 
     Short-circuited electrodes; the patched segments carry the composite stiffness.

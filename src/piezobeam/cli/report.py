@@ -32,7 +32,7 @@ def make_command(steps=None) -> click.Command:
     @click.option("--no-progress", is_flag=True, help="Do not show the progress bar.")
     @click.option("--force", is_flag=True, help="Replace an earlier report in DIR (never an input file).")
     @click.pass_context
-    def command(ctx, file, out_dir, quick, no_progress, force):
+    def command(ctx, file, out_dir, quick, no_progress, force) -> None:
         """Reproduce the paper's study for system FILE (default: the paper's set-up).
 
         Runs every step (linear modes, single-mode coefficients, amplitude vs voltage in both

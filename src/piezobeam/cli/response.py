@@ -9,6 +9,7 @@ every state of that path at each given voltage.
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import click
 import numpy as np
@@ -17,6 +18,7 @@ from ..errors import PiezobeamError
 from ..hb import amplitude_vs_voltage, harmonic_balance
 from ..hb.mode import MAX_MODE, mode_oscillator
 from .common import (
+    F,
     busy,
     check_outputs,
     emit_json,
@@ -43,10 +45,16 @@ from .steady import (
     warn_if_ended_early,
 )
 
+if TYPE_CHECKING:
+    from pathlib import Path
+
+    from ..hb.mode import ModeOscillator
+    from ..system import PiezoBeam
+
 __all__ = ["command", "mode_options", "setup_mode"]
 
 
-def mode_options(f):
+def mode_options(f: F) -> F:
     """--point, --mode, --convention and --strain-limit, shared with ``frf``."""
     f = click.option("--strain-limit", type=finite_float(minimum=0, strictly=True), default=1e-4,
                      show_default=True,
@@ -60,13 +68,14 @@ def mode_options(f):
     return f
 
 
-def setup_mode(file, convention, mode, point):
+def setup_mode(file: Path | None, convention: str | None, mode: int,
+               point: float | None) -> tuple[PiezoBeam, ModeOscillator]:
     """The system and the ModeOscillator of mode K (1-based) at the point."""
     system = resolve_system(file, convention)
     return system, mode_oscillator(system, mode - 1, point)
 
 
-def header(setup, system) -> str:
+def header(setup: ModeOscillator, system: PiezoBeam) -> str:
     return (f"mode {setup.mode + 1} (linear {setup.natural_frequency_hz:.6g} Hz), x = {setup.point:g} m, "
             f"convention {system.convention}")
 
@@ -74,7 +83,7 @@ def header(setup, system) -> str:
 _fmt = number
 
 
-def _print_points(points, strain_limit):
+def _print_points(points, strain_limit) -> None:
     click.echo(f"{'voltage V':>10} {'frequency Hz':>13} {'amplitude m':>12} {'stability':>9} {'peak strain':>12}")
     for p in points:
         if len(p["amplitude_m"]) == 0:
@@ -98,7 +107,7 @@ def _print_points(points, strain_limit):
 @json_option
 @plot_option
 def command(file, frequency, voltages, point, mode, convention, strain_limit, harmonics, modes, fem, elements,
-            as_json, plot_path, force):
+            as_json, plot_path, force) -> None:
     """Steady-state response of mode K at one frequency (single-harmonic balance, eq. 31).
 
     Prints every steady state (all branches, ascending): the fundamental-harmonic amplitude
@@ -138,7 +147,7 @@ def command(file, frequency, voltages, point, mode, convention, strain_limit, ha
     _print_points(points, strain_limit)
 
 
-def _plot(setup, omega, voltages, points, strain_limit, path):
+def _plot(setup, omega, voltages, points, strain_limit, path) -> None:
     top = max(voltages)
     sweep = np.linspace(0.0, top if top > 0 else 1.0, 301)
     result = amplitude_vs_voltage(setup.oscillator, omega=omega, voltages=sweep, shape_at_point=setup.shape_at_point,
@@ -151,7 +160,7 @@ def _plot(setup, omega, voltages, points, strain_limit, path):
 
 
 def _continued(file, frequency, voltages, point, mode, convention, strain_limit, harmonics, modes, fem, elements,
-               as_json, plot_path):
+               as_json, plot_path) -> None:
     from ..mhb import voltage_response
 
     setup = steady_setup(file, mode=mode, modes=modes, fem=fem, elements=elements, point=point,

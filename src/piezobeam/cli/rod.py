@@ -2,15 +2,20 @@
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import click
 
 from ..errors import ConfigError
 from .common import check_outputs, emit_json, json_option, plot_option, quantity, save_figure
 
+if TYPE_CHECKING:
+    from ..rod import Rod
+
 __all__ = ["command"]
 
 
-def _rod(file):
+def _rod(file: str | None) -> Rod:
     """The rod of FILE, or the pic181-rod preset when FILE is omitted."""
     from ..rod import Rod, preset
     from ..system import load
@@ -30,7 +35,7 @@ _file = click.argument("file", required=False, type=click.Path(dir_okay=False, p
 
 
 @click.group("rod")
-def command():
+def command() -> None:
     """The piezoceramic rod: exact modes, admittance, non-linear sweeps (default: pic181-rod)."""
 
 
@@ -39,7 +44,7 @@ def command():
 @click.option("--count", "-n", type=click.IntRange(1, 200), default=4, show_default=True, help="Number of modes.")
 @json_option
 @plot_option
-def modes(file, count, as_json, plot_path, force):
+def modes(file, count, as_json, plot_path, force) -> None:
     """Exact short-circuit modes of rod FILE."""
     from ..rod import rod_modes
 
@@ -61,7 +66,7 @@ def modes(file, count, as_json, plot_path, force):
               help="Ritz modes.")
 @json_option
 @plot_option
-def admittance_cmd(file, count, as_json, plot_path, force):
+def admittance_cmd(file, count, as_json, plot_path, force) -> None:
     """Linear admittance of rod FILE: resonance, anti-resonance and the IEEE coupling factor."""
     from ..rod import admittance
 
@@ -92,7 +97,7 @@ def admittance_cmd(file, count, as_json, plot_path, force):
               help="Harmonics of the balance.")
 @json_option
 @plot_option
-def sweep_cmd(file, voltage, band, count, harmonics, as_json, plot_path, force):
+def sweep_cmd(file, voltage, band, count, harmonics, as_json, plot_path, force) -> None:
     """Non-linear frequency response of rod FILE: sweep up and down, their jumps, the current."""
     from ..rod import rod_modes
     from ..rod.sweep import sweep

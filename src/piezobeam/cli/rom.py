@@ -12,7 +12,7 @@ __all__ = ["command"]
 
 
 @click.group("rom")
-def command():
+def command() -> None:
     """Reduced-order (Ritz) models of a system (docs/reduced-model.md)."""
 
 
@@ -30,7 +30,7 @@ def command():
               help="Reduced-model file to write (TOML).")
 @click.option("--force", is_flag=True, help="Overwrite --out if it exists.")
 @json_option
-def export(file, modes, point, basis, convention, out, force, as_json):
+def export(file, modes, point, basis, convention, out, force, as_json) -> None:
     """Write the N-mode Ritz model of system FILE (default: the paper's set-up) to --out.
 
     The file holds M, D, K, Phi(point) and the tensors of eq. (25) expanded into monomial

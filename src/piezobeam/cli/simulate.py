@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import click
 import numpy as np
@@ -60,7 +61,7 @@ MAX_SWEEP_STEPS = 1e10              # RK4 steps of both sweeps: ~15 min for one 
 @json_option
 @plot_option
 def command(file, frequency, voltage, point, modes, basis, periods, sweep_range, rate, tol, convention,
-            start, as_json, plot_path, force):
+            start, as_json, plot_path, force) -> None:
     """Integrate the N-mode model under U0 cos(Omega t) until it is periodic, or sweep.
 
     Prints the fundamental-harmonic amplitude at the point, the peak |w| over a period and
@@ -98,10 +99,10 @@ def _first_frequency(model) -> float:
     return math.sqrt(max(lam[0], 0.0)) / (2 * math.pi)
 
 
-def _reporter(advance):
+def _reporter(advance: Callable[[int], None]) -> Callable[[int, int], None]:
     shown = [0]
 
-    def report(done, total):
+    def report(done: int, total: int) -> None:
         pct = int(100 * done / max(total, 1))
         advance(pct - shown[0])
         shown[0] = pct

@@ -8,14 +8,19 @@ The numerics are :mod:`piezobeam.mhb`'s; this module only chooses and describes.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import click
 import numpy as np
 
 from ..errors import PiezobeamError, SolverError
-from .common import number, resolve_system
+from .common import F, number, resolve_system
+
+if TYPE_CHECKING:
+    from ..mhb import Balance, SteadyModel
 
 __all__ = ["harmonics_option", "model_options", "SteadySetup", "steady_setup", "path_json", "print_path",
            "warn_if_ended_early", "require_points", "states_at", "DEFAULT_HARMONICS"]
@@ -28,7 +33,7 @@ class Harmonics(click.ParamType):
 
     name = "H|auto"
 
-    def convert(self, value, param, ctx):
+    def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> int | str:
         if isinstance(value, int) and not isinstance(value, bool):
             n = value
         elif str(value).strip().lower() == "auto":
@@ -43,11 +48,12 @@ class Harmonics(click.ParamType):
         return n
 
 
-def harmonics_option(default=None, text="Harmonics 0..H of the multi-harmonic balance, or 'auto'."):
+def harmonics_option(default: int | str | None = None,
+                     text: str = "Harmonics 0..H of the multi-harmonic balance, or 'auto'.") -> Callable[[F], F]:
     return click.option("--harmonics", type=Harmonics(), default=default, help=text)
 
 
-def model_options(f):
+def model_options(f: F) -> F:
     """--modes N and --fem [--elements E]: the larger models of a system file."""
     f = click.option("--elements", type=click.IntRange(min=1), default=None,
                      help="With --fem: total number of elements (default: the paper's mesh).")(f)
@@ -66,7 +72,7 @@ class SteadySetup:
     ceramic strain when the model itself has no ``peak_strain`` (the single-mode equation).
     """
 
-    model: object
+    model: SteadyModel
     kind: str                  # "mode", "ritz", "fem" or "file"
     description: str
     mode: int
@@ -88,7 +94,7 @@ class SteadySetup:
         return strain
 
 
-def _refuse_beam_options(file, **given):
+def _refuse_beam_options(file: Path, **given: object) -> None:
     bad = [name for name, value in given.items() if value not in (None, False)]
     if bad:
         verb = "needs" if len(bad) == 1 else "need"
@@ -96,7 +102,7 @@ def _refuse_beam_options(file, **given):
                              "(a system file) and cannot be used with it")
 
 
-def _linear_frequency_hz(model, mode):
+def _linear_frequency_hz(model: Any, mode: int) -> float:
     from ..mhb.backbone import linear_mode
 
     if not 0 <= mode < model.n:
@@ -104,8 +110,9 @@ def _linear_frequency_hz(model, mode):
     return linear_mode(model, mode)[0] / (2 * math.pi)
 
 
-def steady_setup(file: Path | None, *, mode: int, modes=None, fem=False, elements=None, point=None,
-                 convention=None, mode_oscillator=None) -> SteadySetup:
+def steady_setup(file: Path | None, *, mode: int, modes: int | None = None, fem: bool = False,
+                 elements: int | None = None, point: float | None = None, convention: str | None = None,
+                 mode_oscillator: Callable[..., Any] | None = None) -> SteadySetup:
     """The engine's model for FILE (a system file, the paper's set-up, or a reduced-model file).
 
     ``mode`` is 1-based (the command's --mode).  A reduced-model file refuses the options that
@@ -146,7 +153,9 @@ def steady_setup(file: Path | None, *, mode: int, modes=None, fem=False, element
     from ..mhb import oscillator_model
 
     if mode_oscillator is None:
-        from ..hb.mode import mode_oscillator
+        from ..hb.mode import mode_oscillator as single_mode
+
+        mode_oscillator = single_mode
     osc = mode_oscillator(system, k, x)
     shape = abs(osc.shape_at_point)
     strain = osc.strain_per_unit_p / shape if shape > 0 else math.nan
@@ -254,7 +263,7 @@ def states_at(path, setup: SteadySetup, voltages) -> list:
     return out
 
 
-def _strain_of(setup, balance, states, peaks):
+def _strain_of(setup: SteadySetup, balance: Balance, states: list[np.ndarray], peaks: np.ndarray) -> np.ndarray:
     if np.isfinite(setup.strain_per_peak):
         return setup.strain_per_peak * np.asarray(peaks, dtype=float)
     sampler = getattr(setup.model, "peak_strain", None)

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from typing import Any
 
 import click
 
@@ -14,7 +16,7 @@ __all__ = ["command"]
 
 
 @contextmanager
-def _progress(enabled: bool):
+def _progress(enabled: bool) -> Iterator[Callable[[int, int], None] | None]:
     """A rich progress bar (cases, rate, time left) on stderr; yields ``update(done, total)``."""
     if not enabled:
         yield None
@@ -34,7 +36,7 @@ def _progress(enabled: bool):
     with Progress(*columns, console=Console(stderr=True), transient=True) as bar:
         task = bar.add_task("cases", total=None, rate="")
 
-        def update(done, total):
+        def update(done: int, total: int) -> None:
             bar.update(task, completed=done, total=total)
             speed = bar.tasks[0].speed
             bar.update(task, rate=f"{speed:.3g} cases/s" if speed else "")
@@ -57,7 +59,7 @@ def _progress(enabled: bool):
               help="Write maps, histograms, quantiles, Sobol indices and the best case into DIR.")
 @click.option("--no-progress", is_flag=True, help="No progress bar.")
 @json_option
-def command(study_file, store, scheduler, workers, batch_size, restart, report_dir, no_progress, as_json):
+def command(study_file, store, scheduler, workers, batch_size, restart, report_dir, no_progress, as_json) -> None:
     """Run the study in STUDY_FILE (docs/studies.md): every case not yet in the store.
 
     Rerunning the same command continues an interrupted run; a store written by another
@@ -80,7 +82,7 @@ def command(study_file, store, scheduler, workers, batch_size, restart, report_d
     with _progress(not (no_progress or as_json)) as update:
         run = run_study(study, store, scheduler=scheduler, workers=workers, batch_size=batch_size,
                         restart=restart, progress=update)
-    summary = None
+    summary: dict | None = None
     if report_dir is not None:
         summary = write_report(study, run_dataset(run), report_dir)
     if as_json:
@@ -89,7 +91,7 @@ def command(study_file, store, scheduler, workers, batch_size, restart, report_d
     click.echo(f"{run.store}: {run.cases} cases in {run.batches} batches of {run.batch_size}; "
                f"{run.computed} batch(es) computed now, {run.already_done} already done; "
                f"{run.invalid} invalid case(s), {run.failed} with a failed output; {run.seconds:.1f} s")
-    if report_dir is not None:
+    if summary is not None:
         click.echo(f"report: {report_dir / 'summary.md'} and {len(summary['figures'])} figure(s)")
         best = summary.get("best")
         if best is not None:
@@ -97,7 +99,7 @@ def command(study_file, store, scheduler, workers, batch_size, restart, report_d
                        ", ".join(f"{k} = {v:.6g}" for k, v in best["inputs"].items()))
 
 
-def run_dataset(run):
+def run_dataset(run: Any) -> Any:
     from ..study.store import open_results
 
     return open_results(run.store)
