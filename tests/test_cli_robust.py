@@ -337,6 +337,13 @@ def test_outputs_are_not_overwritten_without_force(tmp_path, paper_file):
     assert code == 2 and "is an input" in one_error_line(err)
 
 
+def test_rom_export_never_replaces_its_input(paper_file):
+    before = paper_file.read_text()
+    code, _, err = run("rom", "export", paper_file, "--out", paper_file, "--force")
+    assert code == 2 and "is an input" in one_error_line(err)
+    assert paper_file.read_text() == before
+
+
 # --- item 15: the library's public boundary --------------------------------------------------
 
 @pytest.mark.timeout(60)  # a guard against a hang: exact_modes(system, 10**6) must not start searching

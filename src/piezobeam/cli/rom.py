@@ -6,7 +6,7 @@ from pathlib import Path
 
 import click
 
-from .common import emit_json, json_option, quantity, resolve_system, system_argument
+from .common import check_outputs, emit_json, json_option, quantity, resolve_system, system_argument
 
 __all__ = ["command"]
 
@@ -39,6 +39,7 @@ def export(file, modes, point, basis, convention, out, force, as_json) -> None:
     from ..mhb.models.file import export_reduced_model
     from ..rom import reduced_model
 
+    check_outputs([out], [file], force=True)  # the input and a missing folder; an existing --out below
     system = resolve_system(file, convention)
     x = system.check_point(system.default_point if point is None else point)
     if out.exists() and not force:
