@@ -44,7 +44,7 @@ __all__ = ["command"]
 @json_option
 @plot_option
 def command(file, names, noise, noise_floor, candidates_path, at_text, harmonics, material, convention, as_json,
-            plot_path, force):
+            plot_path, force) -> None:
     """Rank candidate experiments on the system FILE by the expected standard errors of NAMEs.
 
     The Fisher information J^T J / sigma^2 at the system's parameters, J from the

@@ -79,7 +79,7 @@ __all__ = ["command"]
 @plot_option
 def command(data, manifest, separate, config, names, start_text, material, point, loss, f_scale, residuals, starts,
             seed, noise, calibrate_frequency, natural_frequency, convention, validate_paths, validation_plot,
-            write_config, profile, posterior, corner_plot, as_json, plot_path, force):
+            write_config, profile, posterior, corner_plot, as_json, plot_path, force) -> None:
     """Fit material parameters to measured curves DATA.csv ... (docs/identification.md).
 
     Each file holds amplitude-vs-voltage curves, resonance backbones or frequency sweeps
@@ -172,7 +172,7 @@ def _joint(manifest, names, separate, start_text, calibrate, starts, seed, conve
         click.echo(value.summary())
 
 
-def _starts(text, option="--start", allow_labels=False):
+def _starts(text: str | None, option: str = "--start", allow_labels: bool = False) -> dict[str, float] | None:
     """``name=value,...`` -> dict of SI values (values may carry units); errors name ``option``.
 
     With ``allow_labels``, a name may carry an experiment (``alpha[one-sided]``)."""

@@ -41,7 +41,7 @@ __all__ = ["command"]
               help="CSV file to write.")
 @force_option
 def command(file, voltage_range, count, frequency, mode, kind, noise, seed, point, convention,
-            amplitude_unit, label, out, force):
+            amplitude_unit, label, out, force) -> None:
     """Write a synthetic measurement file of the system FILE (default: the paper's set-up).
 
     The voltage is stepped up from VMIN to VMAX and the stable steady state nearest the
