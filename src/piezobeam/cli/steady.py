@@ -102,7 +102,7 @@ def _refuse_beam_options(file: Path, **given: object) -> None:
                              "(a system file) and cannot be used with it")
 
 
-def _linear_frequency_hz(model: Any, mode: int) -> float:
+def _linear_frequency_hz(model: SteadyModel, mode: int) -> float:
     from ..mhb.backbone import linear_mode
 
     if not 0 <= mode < model.n:
