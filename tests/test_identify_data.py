@@ -90,25 +90,32 @@ BAD_FILES = {
     "no unit": ("voltage,frequency_Hz,amplitude_mm,point_mm\n10,15,1,370\n", 1, "needs a unit"),
     "unknown unit": ("voltage_V,frequency_Hz,amplitude_furlongz,point_mm\n10,15,1,370\n", 1, "unknown unit 'furlongz'"),
     "wrong dimension": ("voltage_V,frequency_Hz,amplitude_kg,point_mm\n10,15,1,370\n", 1, "cannot express amplitude"),
-    "angle squared": ("voltage_V,frequency_rad**2/s,amplitude_mm,point_mm\n10,15,1,370\n", 1, "cannot express frequency"),
-    "duplicate column": ("voltage_V,voltage_mV,frequency_Hz,amplitude_mm,point_mm\n1,1,15,1,370\n", 1, "more than one voltage"),
+    "angle squared": ("voltage_V,frequency_rad**2/s,amplitude_mm,point_mm\n10,15,1,370\n", 1,
+                      "cannot express frequency"),
+    "duplicate column": ("voltage_V,voltage_mV,frequency_Hz,amplitude_mm,point_mm\n1,1,15,1,370\n", 1,
+                         "more than one voltage"),
     "empty": ("", 1, "empty file"),
     "comments only": ("# nothing\n# here\n", 2, "empty file"),
     "header only": ("# c\nvoltage_V,frequency_Hz,amplitude_mm,point_mm\n", 2, "no data rows"),
     "nan": ("voltage_V,frequency_Hz,amplitude_mm,point_mm\n10,15,1,370\n20,15,nan,370\n", 3, "finite number"),
     "not a number": ("voltage_V,frequency_Hz,amplitude_mm,point_mm\n10,15,abc,370\n", 2, "not a number: 'abc'"),
     "empty field": ("voltage_V,frequency_Hz,amplitude_mm,point_mm\n10,,1,370\n", 2, "frequency: not a number"),
-    "negative amplitude": ("voltage_V,frequency_Hz,amplitude_mm,point_mm\n10,15,-1,370\n", 2, "amplitude: must not be negative"),
-    "negative voltage": ("voltage_V,frequency_Hz,amplitude_mm,point_mm\n# x\n-10,15,1,370\n", 3, "voltage: must not be negative"),
-    "negative frequency": ("voltage_V,frequency_Hz,amplitude_mm,point_mm\n10,-15,1,370\n", 2, "frequency: must not be negative"),
+    "negative amplitude": ("voltage_V,frequency_Hz,amplitude_mm,point_mm\n10,15,-1,370\n", 2,
+                           "amplitude: must not be negative"),
+    "negative voltage": ("voltage_V,frequency_Hz,amplitude_mm,point_mm\n# x\n-10,15,1,370\n", 3,
+                         "voltage: must not be negative"),
+    "negative frequency": ("voltage_V,frequency_Hz,amplitude_mm,point_mm\n10,-15,1,370\n", 2,
+                           "frequency: must not be negative"),
     "zero frequency": ("voltage_V,frequency_Hz,amplitude_mm,point_mm\n10,0,1,370\n", 2, "frequency: must be positive"),
     "short row": ("voltage_V,frequency_Hz,amplitude_mm,point_mm\n10,15,1\n", 2, "expected at least 4 fields"),
     "extra field": ("voltage_V,frequency_Hz,amplitude_mm,point_mm\n1,15.58,0.2,370\n1,15.58,0.3,370,5\n", 3,
                     "5 fields but the header (line 1) names 4 columns"),
     "extra field after ignored column": ("voltage_V,frequency_Hz,amplitude_mm,point_mm,note\n"
                                          "1,15.58,0.3,370,ok,5\n", 2, "6 fields but the header"),
-    "unknown kind": ("kind,voltage_V,frequency_Hz,amplitude_mm,point_mm\nspectrum,10,15,1,370\n", 2, "unknown curve kind 'spectrum'"),
-    "bad mode": ("mode,voltage_V,frequency_Hz,amplitude_mm,point_mm\n0,10,15,1,370\n", 2, "mode: expected a positive integer"),
+    "unknown kind": ("kind,voltage_V,frequency_Hz,amplitude_mm,point_mm\nspectrum,10,15,1,370\n", 2,
+                     "unknown curve kind 'spectrum'"),
+    "bad mode": ("mode,voltage_V,frequency_Hz,amplitude_mm,point_mm\n0,10,15,1,370\n", 2,
+                 "mode: expected a positive integer"),
     "kind differs": ("curve,kind,voltage_V,frequency_Hz,amplitude_mm,point_mm\na,amplitude,10,15,1,370\n"
                      "a,backbone,20,15,1,370\n", 3, "kind differs within curve 'a'"),
     "both vary": ("voltage_V,frequency_Hz,amplitude_mm,point_mm\n10,15,1,370\n20,16,1,370\n", 2,
@@ -200,4 +207,4 @@ def test_points_off_the_beam_name_the_file_and_line(tmp_path):
 
 def test_synthesize_rejects_a_point_off_the_beam():
     with pytest.raises(PiezobeamError, match="point: 1 m lies outside the beam"):
-        synthesize(default_system(), [10.0, 20.0], 15.58, point=1.0)
+        synthesize(default_system(), [10.0, 20.0], frequency_hz=15.58, point=1.0)

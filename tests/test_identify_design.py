@@ -10,6 +10,7 @@ from click.testing import CliRunner
 
 from piezobeam.cli.main import cli
 from piezobeam.errors import PiezobeamError
+from piezobeam.identify import explain
 from piezobeam.identify.design import Candidate, design_experiment, read_candidates
 from piezobeam.modal import exact_modes
 from piezobeam.rom import reduced_model
@@ -57,7 +58,13 @@ def test_table_2_d31_1_in_a_shifted_layout_gives_only_unstable_states():
     res = design_experiment(default_system(), ["d31_1"], candidates=[Candidate("shifted", shift=0.010)])
     score = res.scores[0]
     assert not res.success and not score.success and "unstable" in score.message
-    assert "failed: shifted" in res.summary() and res.best["d31_1"] is None
+    from piezobeam.results import SolverResult, Status
+
+    assert (isinstance(res, SolverResult) and res.status is Status.NO_SOLUTION
+            and res.to_dict()["status"] == "no_solution")
+    assert "failed: shifted" in explain(res) and res.best["d31_1"] is None
+    with pytest.warns(DeprecationWarning, match="explain"):
+        assert res.summary() == explain(res)  # the old name still reads
 
 
 def test_predicted_harmonics_agree_with_time_integration_of_a_shifted_layout():
@@ -75,8 +82,8 @@ def test_predicted_harmonics_agree_with_time_integration_of_a_shifted_layout():
     variant = layout(with_value(with_value(system, "PIC151", "d31_1", PLAUSIBLE["d31_1"]), "PIC151",
                                 "youngs_modulus_1", PLAUSIBLE["youngs_modulus_1"]), cand)
     rom = reduced_model(variant, modes=[0], modal=exact_modes(variant, 1))
-    sim = simulate(rom, point=0.37, frequency_hz=0.995 * score.natural_frequency_hz, voltage=80.0, tol=1e-10, harmonics=3,
-                   initial=None)
+    sim = simulate(rom, point=0.37, frequency_hz=0.995 * score.natural_frequency_hz, voltage=80.0, tol=1e-10,
+                   harmonics=3, initial=None)
     h = sim.harmonics
     mean_amp, first, second, third = abs(score.prediction[1]), *score.prediction[[0, 2, 3]]
     assert first == pytest.approx(h[1], rel=1e-6)
@@ -108,6 +115,7 @@ def test_a_shifted_layout_with_2_omega_ranks_above_the_symmetric_one_for_d31_1()
     d = res.to_dict()
     assert d["best"]["d31_1"] == "shifted 10 mm" and d["ranking"][0]["rank"] == 1
     ax = res.plot()
+    assert res.plot(ax) is ax and res.status.value == d["status"] == "success" and res.counters["nfev"] == d["nfev"]
     assert ax.get_xscale() == "log" and len(ax.get_yticklabels()) == 2
 
 
@@ -169,7 +177,7 @@ def test_expected_standard_errors_are_those_the_fit_reports():
     cand = Candidate("fundamental", voltages=tuple(volts), frequency_ratios=(0.99, 1.01), point=0.37)
     names = ["youngs_modulus_2", "d31_2", "alpha"]
     res = design_experiment(system, names, candidates=[cand], noise=0.01, noise_floor=0.0)
-    data = [synthesize(system, volts, r * f1, 0.37, noise=0.0, modal=modal) for r in (0.99, 1.01)]
+    data = [synthesize(system, volts, frequency_hz=r * f1, point=0.37, noise=0.0, modal=modal) for r in (0.99, 1.01)]
     fitted = fit(system, data, names, modal=modal, noise=0.01, starts=1)
     for n in names:
         assert res.scores[0].stderr[n] == pytest.approx(fitted.parameters[n].stderr, rel=2e-4), n  # 5e-5 measured

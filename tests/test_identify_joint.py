@@ -158,7 +158,8 @@ def test_round_trip_from_time_records_of_an_asymmetric_layout(tmp_path):
     f1 = modal.frequencies_hz[0]
     F, U = np.meshgrid([0.99 * f1, 1.01 * f1], np.linspace(20, 100, 5), indexing="ij")
     recs = simulated_records(reduced_model(asym, modes=(0, 1, 2, 3), modal=modal), point=0.37,
-                             frequency_hz=F.ravel(), voltage=U.ravel(), duration_s=20.0, sample_rate_hz=4000, noise_m=1e-6, seed=3)
+                             frequency_hz=F.ravel(), voltage=U.ravel(), duration_s=20.0, sample_rate_hz=4000,
+                             noise_m=1e-6, seed=3)
     table = extract_harmonics(recs, harmonics=3)
     assert table.success and np.all(table.periods_discarded > 10)  # a transient was discarded
     table.to_csv(tmp_path / "one-sided.csv")
@@ -181,7 +182,8 @@ def test_round_trip_from_time_records_of_an_asymmetric_layout(tmp_path):
     experiments, _ = read_manifest(tmp_path / "m.toml")
     single = fit_experiments([replace(experiments[0], modes=(1,))], shared=list(WEAK), separate=["alpha"])
     assert not single.consistent  # the mean and 2 Omega of the higher modes' static response are missing
-    assert abs(out["parameters"]["alpha[one-sided]"]["value"] - 2.0) < 3 * out["parameters"]["alpha[one-sided]"]["stderr"]
+    assert (abs(out["parameters"]["alpha[one-sided]"]["value"] - 2.0)
+            < 3 * out["parameters"]["alpha[one-sided]"]["stderr"])
     # the design, at the weak-field values: the one-sided layout determines d31^(1); the
     # symmetric one sees it only through E_c^(1) d31^(1) in gamma2, its interval includes zero
     rec = ("amplitude", "phase", "mean", "2", "3")
@@ -195,9 +197,9 @@ def test_round_trip_from_time_records_of_an_asymmetric_layout(tmp_path):
 
 def test_read_harmonics_of_a_records_table(tmp_path):
     # the table piezobeam harmonics writes reads back with every column
+    from piezobeam.integrate.examples import single_mode
     from piezobeam.records import extract_harmonics
     from piezobeam.records.synthetic import simulated_records
-    from piezobeam.integrate.examples import single_mode
 
     recs = simulated_records(single_mode(d=0.5, c=(2 * np.pi * 5) ** 2, eps1=1e3), point=0.0,
                              frequency_hz=[4.0, 4.5], voltage=1.0, duration_s=8.0, sample_rate_hz=500, noise_m=1e-6)
@@ -320,8 +322,44 @@ def test_cli_identify_experiments_errors(tmp_path):
     assert r.exit_code != 0 and "cannot be separate" in r.output
     r = run("--experiments", str(tmp_path / "m.toml"), "--fit", "d31_2", "--start", "alpha[a]=1")
     assert r.exit_code != 0 and "start: alpha[a] not fitted" in r.output
-    r = run("--experiments", str(tmp_path / "m.toml"), "--fit", "d31_2", "--posterior", "100")
-    assert r.exit_code != 0 and "--posterior: not available with --experiments" in r.output
+    r = run("--experiments", str(tmp_path / "m.toml"), "--fit", "d31_2", "--validate", "x.csv")
+    assert r.exit_code != 0 and "--validate: not available with --experiments" in r.output
+    r = run("--experiments", str(tmp_path / "m.toml"), "--fit", "d31_2", "--corner-plot", str(tmp_path / "c.png"))
+    assert r.exit_code != 0 and "--corner-plot needs --posterior" in r.output
+
+
+@pytest.mark.slow
+def test_posterior_of_a_joint_fit(tmp_path):
+    # the posterior of a joint fit (residuals in standard errors, sigma = 1) against its
+    # linearised standard errors, on the one-mode balance data of the profile test below
+    pytest.importorskip("emcee")
+    from click.testing import CliRunner
+
+    from piezobeam.cli.main import cli
+    from piezobeam.identify import sample_posterior
+
+    system = layout(_weak(default_system()), Candidate("one-sided", one_sided=True))
+    rom, model = _one_mode(system)
+    f1 = np.sqrt(rom.stiffness[0, 0] / rom.mass[0, 0]) / (2 * np.pi)
+    data = _balance_data(model, f1, (0.99, 1.01), np.linspace(20, 100, 5), 1e-7, seed=2)
+    res = fit_experiments([Experiment("one-sided", system, data, modes=1)], shared=list(WEAK), separate=["alpha"])
+    post = sample_posterior(res, steps=200, seed=1)  # std / stderr 0.89-1.06 measured
+    assert post.success and post.sigma == 1.0 and post.names == res.labels
+    for i, n in enumerate(post.names):
+        assert np.std(post.samples[:, i]) == pytest.approx(res.parameters[n].stderr, rel=0.25), n
+    lo, hi = post.interval("d31_1")
+    assert lo < WEAK["d31_1"] < hi
+    # the command line: --posterior and --corner-plot with --experiments (the table of the test above)
+    (tmp_path / "m.toml").write_text('[[experiment]]\nname = "a"\ndata = "t.csv"\n')
+    (tmp_path / "t.csv").write_text("voltage_V,frequency_Hz,amplitude_mm,point_mm,amplitude1_se_mm\n"
+                                    "10,15.5,0.1,370,1e-4\n20,15.5,0.2,370,1e-4\n")
+    corner = tmp_path / "corner.png"
+    r = CliRunner().invoke(cli, ["identify", "--experiments", str(tmp_path / "m.toml"), "--fit", "d31_2",
+                                 "--posterior", "40", "--corner-plot", str(corner), "--json"])
+    assert r.exit_code == 0, r.output
+    d = json.loads(r.output)
+    assert d["posterior"]["names"] == ["d31_2"] and d["posterior"]["count"] == 8 * 28 and corner.stat().st_size
+    assert d["posterior"]["status"] in ("success", "not_converged") and d["posterior"]["sigma"] == 1.0
 
 
 def test_profile_of_a_joint_fit():
@@ -341,3 +379,12 @@ def test_profile_of_a_joint_fit():
     chi2, _ = res.held_fit("d31_1", p.interval[1], starts=3)
     assert abs(chi2 - res.chi2 - prof.threshold) < 0.05 * prof.threshold
     assert p.interval[0] < WEAK["d31_1"] < p.interval[1]
+    # one home for the text: explain(result) for the joint fit and its profile; summary() the old name
+    from piezobeam.identify import explain
+
+    text = explain(res)
+    assert f"chi2 = {res.chi2:.4g} on {res.dof}" in text and "one-sided: ritz modes [1]" in text
+    assert f"{p.interval[0]:.4g} to {p.interval[1]:.4g}" in explain(prof)
+    for r in (res, prof):
+        with pytest.warns(DeprecationWarning, match="explain"):
+            assert r.summary() == explain(r)

@@ -1,5 +1,6 @@
 """Profile likelihood, posterior sampling, and a fit of data made by a different model."""
 
+import json
 from dataclasses import replace
 
 import numpy as np
@@ -19,7 +20,8 @@ def two_curves():
     system = default_system()
     modal = exact_modes(system, 3)
     f1 = modal.frequencies_hz[0]
-    data = [synthesize(system, np.linspace(5, 100, 20), r * f1, 0.37, noise=0.01, seed=i, modal=modal)
+    data = [synthesize(system, np.linspace(5, 100, 20), frequency_hz=r * f1, point=0.37, noise=0.01, seed=i,
+                       modal=modal)
             for i, r in enumerate((0.99, 1.01))]
     return system, modal, data
 
@@ -30,6 +32,12 @@ def test_profile_equals_linearised_where_the_model_is_nearly_linear(two_curves):
               noise=0.01)
     prof = profile_intervals(res)
     assert prof.success and prof.threshold == pytest.approx(3.841459, rel=1e-6)
+    from piezobeam.results import SolverResult, Status
+
+    assert isinstance(prof, SolverResult) and prof.status is Status.SUCCESS and prof.counters == {"nfev": prof.nfev}
+    assert json.loads(json.dumps(prof.to_dict()))["status"] == "success"
+    ax = prof.plot()
+    assert prof.plot(ax) is ax
     for n, p in prof.profiles.items():
         half = 1.959964 * res.parameters[n].stderr
         assert p.credible
@@ -66,7 +74,25 @@ def test_posterior_spread_matches_the_linearised_standard_errors(two_curves):
         assert np.std(post.samples[:, i]) == pytest.approx(res.parameters[n].stderr, rel=0.25)
         lo, hi = post.interval(n)
         assert lo < TRUE[n] < hi
-    assert post.plot().axes
+    # the result protocol: status, counters, one plot rule (Axes in, Axes out), the corner apart
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+
+    from piezobeam.results import SolverResult, Status
+
+    assert isinstance(post, SolverResult) and post.status is Status.SUCCESS and post.counters["nfev"] > 0
+    assert json.loads(json.dumps(post.to_dict()))["status"] == "success"
+    ax = post.plot()
+    assert isinstance(ax, Axes) and post.plot(ax) is ax and len(ax.patches) == 2 * len(post.names)
+    assert len(post.plot_corner().axes) == len(post.names) ** 2
+    with pytest.warns(DeprecationWarning, match="plot_corner"):
+        assert isinstance(post.plot(Figure()), Figure)
+    assert not post.samples.flags.writeable
+    from piezobeam.identify import explain
+
+    lo, hi = post.interval(post.names[0])
+    assert f"{post.names[0]:18s} mean {np.mean(post.samples[:, 0]):.4g}, 95 % credible {lo:.4g} to {hi:.4g}" \
+        in explain(post)
 
 
 @pytest.mark.slow
@@ -133,3 +159,23 @@ def test_profile_survives_a_warm_start_stuck_in_a_local_minimum():
     assert lo is not None and lo < TRUE["d31_2"] and (hi is None or TRUE["d31_2"] < hi)
     assert np.all(np.diff(p.chi2[p.grid >= res.parameters["d31_2"].value]) > 0)  # rises monotonically
     assert not p.credible  # linearised -1.13 to 0.52 against about -0.80 to 1.3
+
+
+def test_profile_of_a_fit_with_a_calibrated_frequency(two_curves):
+    # the frequency scale is profiled like any other parameter (its grid points scale the
+    # stiffness of the uncalibrated system), and the others' re-fits calibrate it again; the
+    # model is nearly linear here, so every profile interval is the linearised one
+    system, modal, data = two_curves
+    f1 = modal.frequencies_hz[0]
+    sweep = synthesize(system, 20.0, frequency_hz=np.linspace(0.97, 1.03, 15) * f1, point=0.37, noise=0.01, seed=5,
+                       modal=modal, kind="sweep")
+    res = fit(system, [*data, sweep], list(TRUE), calibrate_frequency=True, noise=0.01, modal=modal, starts=1)
+    prof = profile_intervals(res)
+    assert prof.success and set(prof.profiles) == {*TRUE, "frequency_scale"}
+    for n, p in prof.profiles.items():
+        half = 1.959964 * res.parameters[n].stderr
+        assert p.credible and all(abs(a - b) < 0.05 * half for a, b in zip(p.interval, p.linearised)), n
+        assert p.interval[0] < {**TRUE, "frequency_scale": 1.0}[n] < p.interval[1], n
+    chi2, values = res.held_fit("frequency_scale", prof.profiles["frequency_scale"].interval[1], starts=2)
+    rise = (chi2 - float(res.residuals @ res.residuals)) / 0.01**2
+    assert rise == pytest.approx(prof.threshold, abs=0.4) and set(values) == set(TRUE)

@@ -88,23 +88,23 @@ def command(data, manifest, separate, config, names, start_text, material, point
     combination.
     """
     check_outputs([write_config, plot_path, validation_plot, corner_plot], [*data, config, *validate_paths], force)
+    if corner_plot is not None and posterior is None:
+        raise PiezobeamError("--corner-plot needs --posterior STEPS")
     if manifest is not None:
         if data:
             raise PiezobeamError("give measurement files or --experiments, not both")
-        unused = [o for o, v in (("--posterior", posterior), ("--validate", validate_paths),
+        unused = [o for o, v in (("--validate", validate_paths),
                                  ("--write-config", write_config), ("--loss", loss != "linear")) if v]
         if unused:
             raise PiezobeamError(f"{', '.join(unused)}: not available with --experiments (fit the experiments "
                                  "one at a time for them)")
         default = resolve_system(config, convention) if config is not None else None
         return _joint(manifest, names, separate, start_text, calibrate_frequency, starts, seed, convention,
-                      as_json, plot_path, profile, default)
+                      as_json, plot_path, profile, default, posterior, corner_plot)
     if not data:
         raise PiezobeamError("no measurement files given (DATA.csv ..., or --experiments MANIFEST.toml)")
     if names is None:
         raise PiezobeamError("--fit: name the parameters to fit, e.g. --fit youngs_modulus_2,d31_2")
-    if corner_plot is not None and posterior is None:
-        raise PiezobeamError("--corner-plot needs --posterior STEPS")
     fit_names = check_names(names)
     start = _starts(start_text)
     if calibrate_frequency and natural_frequency is not None:
@@ -140,14 +140,14 @@ def command(data, manifest, separate, config, names, start_text, material, point
     for v in validations:
         click.echo(f"validation: {v.curve.name} (mode {v.mode}, {len(v.curve)} points): "
                    f"rms relative error {100 * v.rms_relative_error:.2f} %")
-    for key, value in extra.items():
-        click.echo(value.summary() if key == "profile" else _posterior_text(value))
+    for value in extra.values():
+        click.echo(explain(value))
     if write_config is not None:
         click.echo(f"fitted system written to {write_config}")
 
 
 def _joint(manifest, names, separate, start_text, calibrate, starts, seed, convention, as_json, plot_path,
-           profile=False, system=None):
+           profile=False, system=None, posterior=None, corner_plot=None):
     """``identify --experiments``: the joint fit of a manifest's experiments."""
     from ..identify.joint import fit_experiments
     from ..identify.manifest import read_manifest
@@ -161,15 +161,15 @@ def _joint(manifest, names, separate, start_text, calibrate, starts, seed, conve
     with busy("fitting the experiments"):
         result = fit_experiments(experiments, shared, separate, start=_starts(start_text, allow_labels=True),
                                  calibrate_frequency=calibrate, starts=starts, seed=seed)
-    extra = _intervals(result, profile, None, None, seed)
+    extra = _intervals(result, profile, posterior, corner_plot, seed)
     if plot_path is not None:
         _write(plot_path, lambda: result.plot().figure.savefig(plot_path, dpi=150))
     if as_json:
         emit_json({**result.to_dict(), **{k: v.to_dict() for k, v in extra.items()}})
         return
-    click.echo(result.summary())
+    click.echo(explain(result))
     for value in extra.values():
-        click.echo(value.summary())
+        click.echo(explain(value))
 
 
 def _starts(text: str | None, option: str = "--start", allow_labels: bool = False) -> dict[str, float] | None:
@@ -207,17 +207,8 @@ def _intervals(result, profile, posterior, corner_plot, seed) -> dict:
         with busy("sampling the posterior"):
             out["posterior"] = sample_posterior(result, steps=posterior, seed=seed)
         if corner_plot is not None:
-            _write(corner_plot, lambda: out["posterior"].plot().savefig(corner_plot, dpi=150))
+            _write(corner_plot, lambda: out["posterior"].plot_corner().savefig(corner_plot, dpi=150))
     return out
-
-
-def _posterior_text(post) -> str:
-    lines = [f"posterior: {post.samples.shape[0]} samples, acceptance {post.acceptance:.2f}"
-             f"{'' if post.success else ' (' + post.message + ')'}"]
-    for i, n in enumerate(post.names):
-        lo, hi = post.interval(n)
-        lines.append(f"  {n:18s} mean {post.samples[:, i].mean():.4g}, 95 % credible {lo:.4g} to {hi:.4g}")
-    return "\n".join(lines)
 
 
 def _write(path, write):

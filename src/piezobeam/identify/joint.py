@@ -83,9 +83,10 @@ class JointFitResult(ResultMixin):
         """label -> fitted value, SI."""
         return {n: e.value for n, e in self.parameters.items()}
 
-    def held_fit(self, label: str, value: float, start=None, starts: int = 1):
+    def held_fit(self, label: str, value: float, start=None, starts: int = 1, *, tolerance: float | None = None):
         """chi^2 with ``label`` held at ``value``, the others re-fitted (from ``start``, a dict of
-        label -> value, else from this fit's values), and their solution (a profile's point)."""
+        label -> value, else from this fit's values; ``tolerance`` default the fit's), and their
+        solution (a profile's point)."""
         i = dict(self.inputs)
         if len(self.parameters) == 1:  # nothing left to fit: the cost at the value
             p = _JointProblem(i["experiments"], i["shared"], i["separate"], {}, i["calibrate_frequency"], {})
@@ -94,7 +95,7 @@ class JointFitResult(ResultMixin):
         start = {k: v for k, v in (start or self.values).items() if k != label}
         sub = fit_experiments(i["experiments"], i["shared"], i["separate"], start=start,
                               calibrate_frequency=i["calibrate_frequency"], starts=starts, rtol=i["rtol"],
-                              tolerance=i["tolerance"], hold={label: value})
+                              tolerance=i["tolerance"] if tolerance is None else tolerance, hold={label: value})
         return sub.chi2, sub.values
 
     @property
@@ -109,21 +110,10 @@ class JointFitResult(ResultMixin):
                            "parameters": dict(self.parameters)})
 
     def summary(self) -> str:
-        """The estimates with their intervals and verdicts, and the fit per experiment."""
-        lines = [f"joint fit of {len(self.experiments)} experiment(s): chi2 = {self.chi2:.4g} on {self.dof} "
-                 f"degrees of freedom (p = {self.p_value:.3g}; "
-                 f"{'consistent' if self.consistent else 'INCONSISTENT with the noise of the records'})"]
-        for e in self.experiments:
-            lines.append(f"  {e['name']}: {e['model']} modes {e['modes']}, H = {e['harmonics']}, "
-                         f"{e['observations']} observations ({', '.join(e['record'])}), rms residual "
-                         f"{e['rms']:.3g} standard errors")
-        width = max(len(n) for n in self.labels)
-        for n, e in self.parameters.items():
-            err = "not determined" if e.stderr is None else f"+- {e.stderr:.3g}"
-            lines.append(f"{n:<{width}}  {e.value:12.5g} {e.unit:<4} {err:<16} {e.status}")
-        if not self.success:
-            lines.append(self.message)
-        return "\n".join(lines)
+        """Deprecated: :func:`piezobeam.identify.explain` of the result."""
+        from .explain import deprecated_summary
+
+        return deprecated_summary(self)
 
     def plot(self, ax=None):
         """Weighted residuals of every observation, coloured by experiment; returns the Axes."""

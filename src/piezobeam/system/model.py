@@ -185,12 +185,23 @@ class Patch:
         return ("top", "bottom") if self.faces == "both" else (self.faces,)
 
 
+def rayleigh(alpha, beta, mass, stiffness):
+    """D = alpha M + beta K (eq. 28), the one place the Rayleigh law is written; unchecked, for
+    a difference step that leaves alpha, beta >= 0 (:meth:`Damping.matrix` for a system's)."""
+    return alpha * mass + beta * stiffness
+
+
 @dataclass(frozen=True)
 class Damping:
     """Rayleigh damping D = alpha M + beta K, eq. (28)."""
 
     alpha: float = 0.0
     beta: float = 0.0
+
+    def matrix(self, mass, stiffness):
+        """D = alpha M + beta K (eq. 28) for matrices of any kind: dense, sparse, per element
+        (:func:`rayleigh`)."""
+        return rayleigh(self.alpha, self.beta, mass, stiffness)
 
     def __post_init__(self):
         for name in ("alpha", "beta"):
