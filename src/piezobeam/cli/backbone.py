@@ -6,8 +6,16 @@ import click
 
 from ..hb.mode import MAX_MODE
 from .common import busy, check_outputs, emit_json, json_option, plot_option, quantity, save_figure, system_argument
-from .steady import (DEFAULT_HARMONICS, harmonics_option, model_options, path_json, print_path, require_points,
-                     steady_setup, warn_if_ended_early)
+from .steady import (
+    DEFAULT_HARMONICS,
+    harmonics_option,
+    model_options,
+    path_json,
+    print_path,
+    require_points,
+    steady_setup,
+    warn_if_ended_early,
+)
 
 __all__ = ["command"]
 
@@ -28,7 +36,7 @@ __all__ = ["command"]
 @json_option
 @plot_option
 def command(file, mode, amplitude_max, harmonics, point, convention, modes, fem, elements, as_json, plot_path,
-            force):
+            force) -> None:
     """Backbone of mode K: free undamped periodic motions, continued in amplitude.
 
     FILE is a system file (default: the paper's set-up; the single-mode equation (26) of mode

@@ -9,9 +9,18 @@ import click
 from ..identify import explain
 from ..identify.design import design_experiment, read_candidates
 from ..identify.parameters import check_names
+from .common import (
+    busy,
+    check_outputs,
+    emit_json,
+    finite_float,
+    json_option,
+    plot_option,
+    resolve_system,
+    save_figure,
+    system_argument,
+)
 from .identify import _starts
-from .common import (busy, check_outputs, emit_json, finite_float, json_option, plot_option, resolve_system,
-                     save_figure, system_argument)
 
 __all__ = ["command"]
 
@@ -36,7 +45,7 @@ __all__ = ["command"]
 @json_option
 @plot_option
 def command(file, names, noise, noise_floor, candidates_path, at_text, harmonics, material, convention, as_json,
-            plot_path, force):
+            plot_path, force) -> None:
     """Rank candidate experiments on the system FILE by the expected standard errors of NAMEs.
 
     The Fisher information J^T J / sigma^2 at the system's parameters, J from the

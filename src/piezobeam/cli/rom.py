@@ -6,13 +6,13 @@ from pathlib import Path
 
 import click
 
-from .common import emit_json, json_option, quantity, resolve_system, system_argument
+from .common import check_outputs, emit_json, json_option, quantity, resolve_system, system_argument
 
 __all__ = ["command"]
 
 
 @click.group("rom")
-def command():
+def command() -> None:
     """Reduced-order (Ritz) models of a system (docs/reduced-model.md)."""
 
 
@@ -30,7 +30,7 @@ def command():
               help="Reduced-model file to write (TOML).")
 @click.option("--force", is_flag=True, help="Overwrite --out if it exists.")
 @json_option
-def export(file, modes, point, basis, convention, out, force, as_json):
+def export(file, modes, point, basis, convention, out, force, as_json) -> None:
     """Write the N-mode Ritz model of system FILE (default: the paper's set-up) to --out.
 
     The file holds M, D, K, Phi(point) and the tensors of eq. (25) expanded into monomial
@@ -39,6 +39,7 @@ def export(file, modes, point, basis, convention, out, force, as_json):
     from ..mhb.models.file import export_reduced_model
     from ..rom import reduced_model
 
+    check_outputs([out], [file], force=True)  # the input and a missing folder; an existing --out below
     system = resolve_system(file, convention)
     x = system.check_point(system.default_point if point is None else point)
     if out.exists() and not force:
