@@ -322,6 +322,10 @@ def test_cli_identify_experiments_errors(tmp_path):
     assert r.exit_code != 0 and "cannot be separate" in r.output
     r = run("--experiments", str(tmp_path / "m.toml"), "--fit", "d31_2", "--start", "alpha[a]=1")
     assert r.exit_code != 0 and "start: alpha[a] not fitted" in r.output
+    r = run("--experiments", str(tmp_path / "m.toml"), "--fit", "d31_2", "--start", "alpha [ a ]=1")
+    assert r.exit_code == 2 and "start: alpha[a] not fitted" in r.output  # spaces around the label
+    r = run("--experiments", str(tmp_path / "m.toml"), "--fit", "d31_2", "--start", "alpha[a=1")
+    assert r.exit_code == 2 and "--start: expected NAME[EXPERIMENT]=VALUE, got 'alpha[a=1'" in r.output
     r = run("--experiments", str(tmp_path / "m.toml"), "--fit", "d31_2", "--validate", "x.csv")
     assert r.exit_code != 0 and "--validate: not available with --experiments" in r.output
     r = run("--experiments", str(tmp_path / "m.toml"), "--fit", "d31_2", "--corner-plot", str(tmp_path / "c.png"))

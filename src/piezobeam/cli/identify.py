@@ -184,7 +184,12 @@ def _starts(text: str | None, option: str = "--start", allow_labels: bool = Fals
         name = name.strip()
         if not sep:
             raise PiezobeamError(f"{option}: expected NAME=VALUE, got {item!r}")
-        base = name.split("[", 1)[0] if allow_labels else name
+        base, bracket, label = name.partition("[") if allow_labels else (name, "", "")
+        base = base.strip()
+        if bracket:
+            if not label.rstrip().endswith("]"):
+                raise PiezobeamError(f"{option}: expected NAME[EXPERIMENT]=VALUE, got {item.strip()!r}")
+            name = f"{base}[{label.rstrip()[:-1].strip()}]"  # spaces around the brackets do not count
         check_names([base])
         try:
             out[name] = to_si(value.strip().strip("'\""), QUANTITIES[base][1])

@@ -193,6 +193,7 @@ def _steady_orbit(model, x, hz, voltage, context, as_json, plot_path) -> None:
 
 def _sweep(model, x, voltage, sweep_range, periods, rate, tol, context, as_json, plot_path) -> None:
     from ..integrate import sweep
+    from ..integrate.sweep import chirp_cycles
 
     if _has_inertia(model):
         raise PiezobeamError("--sweep: not available for geometry = \"inextensible\" (the fixed-step integrator "
@@ -200,8 +201,8 @@ def _sweep(model, x, voltage, sweep_range, periods, rate, tol, context, as_json,
     fmin, fmax = sweep_range
     if not fmin < fmax:
         raise PiezobeamError(f"--sweep: FMIN must be below FMAX, got {fmin:g} Hz and {fmax:g} Hz")
-    if rate is not None and (fmax**2 - fmin**2) / (2 * rate) < MIN_SWEEP_CYCLES:
-        fastest = (fmax**2 - fmin**2) / (2 * MIN_SWEEP_CYCLES)
+    if rate is not None and chirp_cycles(fmin, fmax, rate) < MIN_SWEEP_CYCLES:
+        fastest = chirp_cycles(fmin, fmax, MIN_SWEEP_CYCLES)
         raise PiezobeamError(f"--rate: {rate:g} Hz/s sweeps {fmin:g} to {fmax:g} Hz in fewer than "
                              f"{MIN_SWEEP_CYCLES} excitation cycles; use at most {fastest:.4g} Hz/s")
     _check_sweep_work(model, voltage, fmin, fmax, periods, rate)
@@ -227,10 +228,11 @@ def _check_sweep_work(model, voltage, fmin, fmax, periods, rate) -> None:
     from ..integrate import default_rate
     from ..integrate._coefficients import pack
     from ..integrate._setup import steps_per_period
+    from ..integrate.sweep import chirp_cycles
 
     coef = pack(model)
     if periods is None:
-        periods = (fmax**2 - fmin**2) / (2 * (rate or default_rate(coef, band_hz=(fmin, fmax))))
+        periods = chirp_cycles(fmin, fmax, rate or default_rate(coef, band_hz=(fmin, fmax)))
     steps = steps_per_period(coef, 2 * math.pi * np.linspace(fmin, fmax, 64), voltage)
     work = 2.0 * periods * steps
     if work > MAX_SWEEP_STEPS:

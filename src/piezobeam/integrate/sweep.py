@@ -24,7 +24,7 @@ from ._setup import steps_per_period as _choose_steps
 from .results import FrequencySweep, SweepCurve
 from .steady import simulate
 
-__all__ = ["sweep", "default_rate"]
+__all__ = ["sweep", "default_rate", "chirp_cycles"]
 
 _CHUNKS = 50
 MAX_CYCLES = 5_000_000
@@ -137,6 +137,12 @@ def _frequency_range(band) -> tuple[float, float]:
     return float(min(f_start, f_stop)), float(max(f_start, f_stop))
 
 
+def chirp_cycles(lo: float, hi: float, rate: float) -> float:
+    """(hi^2 - lo^2) / (2 rate): the excitation cycles of a linear chirp from lo to hi Hz at
+    ``rate`` Hz/s, and the same expression read backwards (a rate from a cycle count)."""
+    return (hi * hi - lo * lo) / (2 * rate)
+
+
 def _cycles_and_rate(coef, lo, hi, periods, rate) -> tuple[int, float]:
     """Cycle count C = (hi^2 - lo^2) / (2 r), rounded, and the exact rate it implies."""
     if periods is not None and rate is not None:
@@ -146,12 +152,12 @@ def _cycles_and_rate(coef, lo, hi, periods, rate) -> tuple[int, float]:
             rate = default_rate(coef, band_hz=(lo, hi))
         if not (math.isfinite(rate) and rate > 0):
             raise PiezobeamError(f"the sweep rate must be finite and positive, got {rate!r}")
-        periods = max(1, round((hi * hi - lo * lo) / (2 * rate)))
+        periods = max(1, round(chirp_cycles(lo, hi, rate)))
     if int(periods) != periods or periods < 1:
         raise PiezobeamError(f"the sweep's periods must be a positive integer, got {periods!r}")
     if periods > MAX_CYCLES:
         raise PiezobeamError(f"the sweep needs {periods} cycles (more than {MAX_CYCLES}); give a faster rate")
-    return int(periods), (hi * hi - lo * lo) / (2 * periods)
+    return int(periods), chirp_cycles(lo, hi, periods)
 
 
 def _integrate(coef, phi, voltage, lo, hi, r, cycles, n_steps, cap, starts, y, progress):
