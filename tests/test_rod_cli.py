@@ -51,3 +51,24 @@ def test_plots_are_written(tmp_path):
         result = _run("rod", sub, *extra, "--plot", str(out))
         assert result.exit_code == 0, result.output
         assert out.stat().st_size > 1000
+
+
+def test_rod_sweep_text_with_a_sweep_direction_without_points(monkeypatch):
+    # a path that ends before the sweep down has a stable point: the text says so for that
+    # direction instead of stopping on an empty argmax
+    from dataclasses import replace
+
+    import numpy as np
+
+    import piezobeam.rod.sweep as rod_sweep
+
+    real = rod_sweep.sweep
+
+    def ended_early(*args, **kwargs):
+        return replace(real(*args, **kwargs), down_index=np.zeros(0, int))
+
+    monkeypatch.setattr(rod_sweep, "sweep", ended_early)
+    result = _run("rod", "sweep", "-n", "1", "-H", "3")
+    assert result.exit_code == 0, result.output
+    assert "sweep down: no stable state on the path" in result.output
+    assert "sweep up: largest amplitude" in result.output

@@ -118,6 +118,9 @@ def sweep_cmd(file, voltage, band, count, harmonics, as_json, plot_path, force) 
     p = result.path
     click.echo(f"{voltage:g} V, {band[0]:.1f} to {band[1]:.1f} Hz, {p.steps} steps: {result.message}")
     for name, idx in (("sweep up", result.up_index), ("sweep down", result.down_index)):
+        if len(idx) == 0:  # the path ended before this sweep had a stable point
+            click.echo(f"{name:>10}: no stable state on the path")
+            continue
         i = idx[p.amplitude_m[idx].argmax()]
         click.echo(f"{name:>10}: largest amplitude {p.amplitude_m[i] * 1e6:.4f} um at {p.frequency_hz[i]:.2f} Hz, "
                    f"current {result.current_a[i] * 1e3:.4f} mA")
