@@ -52,6 +52,8 @@ def test_response_json_lists_every_branch(duffing_mode):
     assert p["stable"] == [True, False, True]
     np.testing.assert_allclose(p["peak_strain"], STRAIN * ref.modal_amplitude[:3], rtol=1e-12)
     assert len(out["points"][1]["amplitude_m"]) == 1
+    # the result protocol's core, as every command's JSON carries it (docs/json.md)
+    assert (out["success"], out["status"], out["message"], out["voltages"]) == (True, "success", ref.message, 2)
 
 
 def test_response_defaults_to_the_natural_frequency_and_prints_a_table(duffing_mode):

@@ -26,7 +26,6 @@ from .common import (
     json_option,
     number,
     plot_option,
-    progress,
     quantity,
     resolve_system,
     save_figure,
@@ -131,17 +130,15 @@ def command(file, frequency, voltages, point, mode, convention, strain_limit, ha
     omega = 2 * math.pi * hz
     osc = setup.oscillator
     kw = dict(shape_at_point=setup.shape_at_point, strain_per_unit_p=setup.strain_per_unit_p)
-    points = []
-    with progress(len(voltages), "harmonic balance", enabled=not as_json) as advance:
-        for u in voltages:
-            points.append(harmonic_balance(osc, omega=omega, voltage=[u], **kw).records()[0])
-            advance()
+    states = harmonic_balance(osc, omega=omega, voltage=np.asarray(voltages, float), **kw)  # vectorised: ms
+    points = states.records()
     if plot_path is not None:
         _plot(setup, omega, voltages, points, strain_limit, plot_path)
     if as_json:
-        emit_json({"points": points, "mode": setup.mode + 1, "convention": system.convention,
-                   "point_m": setup.point, "natural_frequency_hz": setup.natural_frequency_hz,
-                   "strain_limit": strain_limit})
+        core = {k: v for k, v in states.to_dict().items() if k in ("success", "status", "message")}
+        emit_json({**core, "voltages": len(points), "points": points, "mode": setup.mode + 1,
+                   "convention": system.convention, "point_m": setup.point,
+                   "natural_frequency_hz": setup.natural_frequency_hz, "strain_limit": strain_limit})
         return
     click.echo(header(setup, system))
     _print_points(points, strain_limit)
