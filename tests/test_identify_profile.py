@@ -179,3 +179,20 @@ def test_profile_of_a_fit_with_a_calibrated_frequency(two_curves):
     chi2, values = res.held_fit("frequency_scale", prof.profiles["frequency_scale"].interval[1], starts=2)
     rise = (chi2 - float(res.residuals @ res.residuals)) / 0.01**2
     assert rise == pytest.approx(prof.threshold, abs=0.4) and set(values) == set(TRUE)
+
+
+def test_profile_of_the_one_parameter_beside_a_calibrated_frequency(two_curves):
+    # held at each grid point, d31^(2) leaves the frequency scale alone to re-fit: the fit
+    # takes an empty parameter list then, and finds the scale of the data (1) within its error
+    system, modal, data = two_curves
+    f1 = modal.frequencies_hz[0]
+    sweep = synthesize(system, 20.0, frequency_hz=np.linspace(0.97, 1.03, 15) * f1, point=0.37, noise=0.01, seed=5,
+                       modal=modal, kind="sweep")
+    curves = [*data, sweep]
+    alone = fit(system, curves, [], calibrate_frequency=True, noise=0.01, modal=modal, starts=1)
+    s = alone.parameters["frequency_scale"]
+    assert list(alone.parameters) == ["frequency_scale"] and abs(s.value - 1.0) < 3 * s.stderr
+    res = fit(system, curves, ["d31_2"], calibrate_frequency=True, noise=0.01, modal=modal, starts=1)
+    prof = profile_intervals(res, ["d31_2"])
+    p = prof.profiles["d31_2"]
+    assert prof.success and p.interval[0] < TRUE["d31_2"] < p.interval[1]

@@ -45,7 +45,8 @@ def fit(system, curves, parameters=("youngs_modulus_2", "d31_2"), *, material=No
     curves : Curve or sequence of Curve
         Measurements (:func:`read_measurements`, :func:`synthesize`).
     parameters : sequence of str or str
-        Some of :data:`PARAMETERS` (a comma-separated string is accepted).
+        Some of :data:`PARAMETERS` (a comma-separated string is accepted); may be empty with
+        ``calibrate_frequency`` (the frequency scale alone is fitted).
     material : str, optional
         Default the only piezoelectric one.
     start, bounds : dict, optional
@@ -97,7 +98,8 @@ def fit(system, curves, parameters=("youngs_modulus_2", "d31_2"), *, material=No
     >>> bool(abs(e2.value + 1.4e18) < 3 * e2.stderr)
     True
     """
-    names = check_names(parameters)
+    # with the frequency calibrated, the scale alone may be fitted (a profile's point holds the rest)
+    names = () if calibrate_frequency and not len(parameters) else check_names(parameters)
     robust = check_loss(loss)
     if calibrate_frequency and natural_frequency_hz is not None:
         raise PiezobeamError("give either calibrate_frequency or natural_frequency_hz, not both")
