@@ -44,10 +44,11 @@ def test_frequency_response_curve_solves_the_balance_and_matches_the_grid():
     # every grid state lies on the curve, with the same stability
     st = frf.states
     for i in range(0, 300, 7):
-        for A_i, _s_i in zip(st.modal_amplitude[i][: st.count[i]], st.stable[i][: st.count[i]]):
+        for A_i, s_i in zip(st.modal_amplitude[i][: st.count[i]], st.stable[i][: st.count[i]]):
             w = frf.curve_omega.ravel()
             j = np.nanargmin(np.abs(w - st.omega[i]) / st.omega[i] + np.abs(np.tile(A, 2) - A_i) / A_i)
             assert abs(w[j] / st.omega[i] - 1) < 2e-3
+            assert frf.curve_stable.ravel()[j] == s_i
     assert [j.direction for j in frf.jumps] == ["down", "up"]
     assert frf.extrapolated.any() and not frf.extrapolated[0].any()
 
