@@ -24,7 +24,7 @@ from ..results import ResultMixin, Status, new_axes
 from ..system import PiezoBeam
 from .candidates import RECORDS, Candidate, default_candidates, layout, read_candidates
 from .core import covariance
-from .experiments import FORWARD_MODELS, Experiment, _Setup, newton
+from .experiments import Experiment, _Setup, newton
 from .observations import HarmonicData
 from .observations import readonly as _ro
 from .parameters import ParameterSpace, check_names, number, with_value
@@ -217,6 +217,8 @@ def _score(system, material, names, cand, noise, floor, H, rtol, counter) -> Can
     """The candidate as an :class:`.experiments.Experiment` whose data are its nominal states:
     the Fisher information is that of the joint fit's weighted residuals there."""
     from ..mhb import Balance
+    from ..mhb.models import ritz_model
+    from ..mhb.output import harmonic_phasors
     from ..modal import exact_modes
     from ..rom import reduced_model
 
@@ -232,7 +234,7 @@ def _score(system, material, names, cand, noise, floor, H, rtol, counter) -> Can
     freqs = (np.asarray(cand.frequencies_hz, float) if cand.frequencies_hz is not None
              else f_nat * np.asarray(cand.frequency_ratios, float))
     probe = ParameterSpace.build(variant, material, names, 1e-4, 2 * np.pi * f_nat)
-    bal = Balance(FORWARD_MODELS["ritz"].model(variant, (k,), point, modal), H)
+    bal = Balance(ritz_model(rom, point=point), H)  # the joint fit's 'ritz' forward model on this rom
     try:
         rows, states, unstable = _stepped_states(bal, np.asarray(sorted(cand.voltages), float), freqs, counter)
     except SolverError as err:
@@ -241,9 +243,10 @@ def _score(system, material, names, cand, noise, floor, H, rtol, counter) -> Can
         f, u = unstable[0]
         return _failed(cand, names, probe, f_nat, f"{len(unstable)} of {len(states)} states are unstable "
                        f"(cannot be measured), e.g. at {f:.5g} Hz, {u:g} V")
-    data = _nominal_data(bal, rows, states, point, noise, floor)
+    X = harmonic_phasors(np.array([bal.output_coefficients(s) for s in states]))
+    data = _nominal_data(X, rows, point, noise, floor)
     setup = _Setup(Experiment(cand.name, variant, data, "ritz", (cand.mode,), H, cand.record, material),
-                   names, {}, False, counter)
+                   names, {}, False, counter, modal)
     space = setup.space
 
     def residuals(x):  # Newton from the nominal states each time: no drift between the differences
@@ -255,11 +258,9 @@ def _score(system, material, names, cand, noise, floor, H, rtol, counter) -> Can
     se = np.where(cov.determined, cov.stderr * space.scale, np.inf)
     ref = np.where(space.start != 0, np.abs(space.start), space.scale)
     stderr, relative, nominal = ({n: float(v) for n, v in zip(space.names, a)} for a in (se, se / ref, space.start))
-    peak = float(np.max(data.amplitude[:, 1])) / max(abs(float(modal.shapes(np.array([point]), 0)[k, 0])), 1e-300)
-    strain = float(np.ravel(rom.peak_strain(np.eye(1)))[0]) * peak
     return CandidateScore(cand, MappingProxyType(stderr), MappingProxyType(relative),
                           MappingProxyType(nominal), int(J.shape[0]), _ro(cov.data.singular_values), cov.data.rank,
-                          f_nat, strain, _ro(_recorded(data, cand.record)))
+                          f_nat, setup.strain, _ro(_recorded(X, cand.record)))
 
 
 def _failed(cand, names, space, f_nat, message):
@@ -303,12 +304,10 @@ def _step(bal, x, omega, u0, u1, counter, depth=0):
     return _step(bal, _step(bal, x, omega, u0, mid, counter, depth + 1), omega, mid, u1, counter, depth + 1)
 
 
-def _nominal_data(bal, rows, states, point, noise, floor) -> HarmonicData:
-    """The states as a harmonics table whose standard error of a harmonic component is
-    sqrt(floor^2 + (noise |X_k|)^2) (the phase's that over |X_k|)."""
-    from ..mhb.output import harmonic_phasors
-
-    X = harmonic_phasors(np.array([bal.output_coefficients(s) for s in states]))
+def _nominal_data(X, rows, point, noise, floor) -> HarmonicData:
+    """The phasors X (n, H+1) of the states at ``rows`` (f, U0) as a harmonics table whose
+    standard error of a harmonic component is sqrt(floor^2 + (noise |X_k|)^2) (the phase's that
+    over |X_k|)."""
     amplitude = np.concatenate([X[:, :1].real, np.abs(X[:, 1:])], axis=1)
     se = np.hypot(floor, noise * np.abs(X))
     phase = np.concatenate([np.full((len(X), 1), np.nan), np.angle(X[:, 1:])], axis=1)
@@ -317,15 +316,14 @@ def _nominal_data(bal, rows, states, point, noise, floor) -> HarmonicData:
                         "<nominal>", np.arange(1, len(X) + 1))
 
 
-def _recorded(data: HarmonicData, record) -> np.ndarray:
+def _recorded(X, record) -> np.ndarray:
     """Per state |X_1|, then as recorded the phase, the mean, 2 and 3 Omega (components with the
     phase, else amplitudes), m or rad."""
     out = []
-    for i in range(len(data)):
-        X = data.amplitude[i] * np.exp(1j * np.nan_to_num(data.phase[i]))
-        out += [abs(X[1])] + ([data.phase[i, 1]] if "phase" in record else [])
-        out += [data.amplitude[i, 0]] if "mean" in record else []
+    for x in X:
+        out += [abs(x[1])] + ([np.angle(x[1])] if "phase" in record else [])
+        out += [x[0].real] if "mean" in record else []
         for k in (2, 3):
             if str(k) in record:
-                out += [X[k].real, X[k].imag] if "phase" in record else [abs(X[k])]
+                out += [x[k].real, x[k].imag] if "phase" in record else [abs(x[k])]
     return np.array(out, float)

@@ -142,14 +142,14 @@ class Experiment:
 class _Setup:
     """An experiment with its modes, parameter space, selected data and the states found."""
 
-    def __init__(self, exp: Experiment, names, start, calibrate: bool, counter):
+    def __init__(self, exp: Experiment, names, start, calibrate: bool, counter, modal=None):
         from ..modal import exact_modes
         from ..rom import reduced_model
 
         self.exp, self.counter = exp, counter
         self.material = fitted_material_name(exp.system, exp.material)
         self.modes0 = tuple(k - 1 for k in exp.modes)
-        self.modal = exact_modes(exp.system, max(max(exp.modes), 1))
+        self.modal = exact_modes(exp.system, max(max(exp.modes), 1)) if modal is None else modal
         rom = reduced_model(exp.system, modes=self.modes0[:1], modal=self.modal)
         points, amplitudes = ([], []) if exp.data is None else (list(exp.data.point), list(exp.data.amplitude[:, 1]))
         for sweep in exp.sweeps:
@@ -158,11 +158,11 @@ class _Setup:
         phi = abs(float(np.asarray(rom.shape_values(np.array([float(np.median(points))])))[0, 0]))
         strain = float(np.nanmax(np.array(amplitudes + [np.nan], float)) / max(phi, 1e-300)
                        * np.ravel(rom.peak_strain(np.eye(1)))[0])
-        strain = strain if np.isfinite(strain) and strain > 0 else 1e-4
+        self.strain = strain if np.isfinite(strain) and strain > 0 else 1e-4  # S_ref of the data
         omega = float(self.modal.omega[self.modes0[0]])
-        space = ParameterSpace.build(exp.system, self.material, names, strain, omega, start,
+        space = ParameterSpace.build(exp.system, self.material, names, self.strain, omega, start,
                                      frequency_scale=1.0 if calibrate else None)
-        self.space = balanced_scales(space, strain)
+        self.space = balanced_scales(space, self.strain)
         self.points = np.unique(exp.data.point) if exp.data is not None else np.zeros(0)
         self.states: dict = {}
 
