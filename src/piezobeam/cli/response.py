@@ -135,7 +135,7 @@ def command(file, frequency, voltages, point, mode, convention, strain_limit, ha
     if plot_path is not None:
         _plot(setup, omega, voltages, points, strain_limit, plot_path)
     if as_json:
-        core = {k: v for k, v in states.to_dict().items() if k in ("success", "status", "message")}
+        core = {"success": bool(np.all(states.success)), "status": states.status.value, "message": states.message}
         emit_json({**core, "voltages": len(points), "points": points, "mode": setup.mode + 1,
                    "convention": system.convention, "point_m": setup.point,
                    "natural_frequency_hz": setup.natural_frequency_hz, "strain_limit": strain_limit})

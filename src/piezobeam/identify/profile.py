@@ -131,6 +131,7 @@ def profile_intervals(result, names=None, *, level: float = 0.95, max_steps: int
         if n not in fitted:
             raise PiezobeamError(f"{n}: not a fitted parameter of this result (fitted: {', '.join(fitted)})")
     sigma = noise_of(result)
+    chi2_min = float(result.residuals @ result.residuals) / sigma**2
     counts = [0]
     options = {} if tolerance is None else {"tolerance": tolerance}
 
@@ -140,7 +141,6 @@ def profile_intervals(result, names=None, *, level: float = 0.95, max_steps: int
         cost, solution = result.held_fit(name, value, start, starts, **options)
         return cost / sigma**2 - chi2_min, solution
 
-    chi2_min = float(result.residuals @ result.residuals) / sigma**2
     threshold = float(stats.chi2.ppf(level, 1))
     z = float(stats.norm.ppf(0.5 + level / 2))
     profiles = {n: _profile(result, n, chi2, threshold, z, max_steps) for n in names}
