@@ -28,7 +28,7 @@ from typing import Any, ClassVar, Protocol, cast, runtime_checkable
 
 import numpy as np
 
-__all__ = ["Status", "SolverResult", "ResultMixin", "Jump", "freeze_arrays", "json_value", "new_axes"]
+__all__ = ["Status", "SolverResult", "ResultMixin", "Jump", "freeze_arrays", "json_value", "new_figure", "new_axes"]
 
 
 class Status(enum.Enum):
@@ -116,16 +116,20 @@ def json_value(value: Any) -> Any:
     return value
 
 
-def new_axes(ax: Any = None, size: tuple[float, float] = (6.4, 4.4)) -> Any:
-    """``ax``, or the axes of a new figure on an Agg canvas (no pyplot state)."""
-    if ax is not None:
-        return ax
+def new_figure(size: tuple[float, float] = (6.4, 4.4)) -> Any:
+    """A new figure on an Agg canvas, constrained layout (no pyplot state): the one place the
+    library makes a figure."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
     fig = Figure(figsize=size, layout="constrained")
     FigureCanvasAgg(fig)
-    return fig.add_subplot()
+    return fig
+
+
+def new_axes(ax: Any = None, size: tuple[float, float] = (6.4, 4.4)) -> Any:
+    """``ax``, or the axes of a :func:`new_figure` (no pyplot state)."""
+    return ax if ax is not None else new_figure(size).add_subplot()
 
 
 def renamed_attribute(obj: Any, name: str) -> Any:

@@ -18,7 +18,7 @@ import numpy as np
 from scipy import stats
 
 from ..errors import PiezobeamError
-from ..results import ResultMixin, Status, json_value
+from ..results import ResultMixin, Status, json_value, new_axes
 from .coefficients import MATERIAL_PARAMETERS
 from .core import best_of, covariance, estimates, solve
 from .experiments import FORWARD_MODELS, PENALTY, Experiment, _Setup, _system_at
@@ -117,10 +117,7 @@ class JointFitResult(ResultMixin):
 
     def plot(self, ax=None):
         """Weighted residuals of every observation, coloured by experiment; returns the Axes."""
-        if ax is None:
-            from matplotlib.figure import Figure
-
-            ax = Figure(figsize=(7, 3.5), layout="constrained").add_subplot()
+        ax = new_axes(ax, size=(7, 3.5))
         start = 0
         for e in self.experiments:
             n = e["observations"]

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..results import new_axes
+from ..results import new_axes, new_figure
 
 __all__ = ["plot_fit", "plot_residuals", "plot_validation"]
 
@@ -43,11 +43,7 @@ def plot_fit(result, fig=None):
     n = len(result.curves)
     panels = _residual_panels(result)
     if fig is None:
-        from matplotlib.backends.backend_agg import FigureCanvasAgg
-        from matplotlib.figure import Figure
-
-        fig = Figure(figsize=(6.4, 3.2 * n + 2.6 * len(panels)), layout="constrained")
-        FigureCanvasAgg(fig)
+        fig = new_figure((6.4, 3.2 * n + 2.6 * len(panels)))
     grid = fig.add_gridspec(n + len(panels), 1, height_ratios=[3] * n + [2] * len(panels))
     for i, curve in enumerate(result.curves):
         result.validate(curve).plot(fig.add_subplot(grid[i]))

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import PiezobeamError
-from ..results import ResultMixin, Status, new_axes
+from ..results import ResultMixin, Status, new_axes, new_figure
 from .parameters import ParameterSpace
 from .problem import Problem
 from .profile import noise_of
@@ -77,8 +77,7 @@ class Posterior(ResultMixin):
     def plot_corner(self, fig=None):
         """Corner plot: histograms on the diagonal, sample pairs below; returns the Figure."""
         if fig is None:
-            fig = new_axes(size=(2.2 * len(self.names) + 1, 2.2 * len(self.names) + 1)).figure
-            fig.clear()
+            fig = new_figure((2.2 * len(self.names) + 1, 2.2 * len(self.names) + 1))
         p = len(self.names)
         axes = fig.subplots(p, p, squeeze=False)
         for i in range(p):

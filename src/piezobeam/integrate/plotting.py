@@ -10,11 +10,9 @@ _MM = 1e3
 
 
 def _figure(fig, size):
-    if fig is None:
-        from matplotlib.figure import Figure
+    from ..results import new_figure
 
-        fig = Figure(figsize=size, layout="constrained")
-    return fig
+    return new_figure(size) if fig is None else fig
 
 
 def _flat(a: np.ndarray, tail: int = 0) -> np.ndarray:

@@ -4,18 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..results import new_axes
+
 __all__ = ["plot_modes"]
 
 PATCH_COLOR = "#e8e0c8"
-
-
-def _new_axes():
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(7.0, 4.2), layout="constrained")
-    FigureCanvasAgg(fig)
-    return fig.add_subplot()
 
 
 def plot_modes(result, ax=None, points: int = 601, normalise: bool = True):
@@ -29,7 +22,7 @@ def plot_modes(result, ax=None, points: int = 601, normalise: bool = True):
     normalise : bool
         Scale each shape to max |Phi| = 1 (otherwise mass-normalised values).
     """
-    ax = _new_axes() if ax is None else ax
+    ax = new_axes(ax, size=(7.0, 4.2))
     x = np.linspace(result.segments.x[0], result.segments.x[-1], points)
     phi = result.shapes(x)
     if normalise:

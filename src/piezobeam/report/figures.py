@@ -7,8 +7,8 @@ pyplot: the report never opens a window and leaves the user's pyplot state alone
 from __future__ import annotations
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
+
+from .. import results
 
 __all__ = ["new_figure", "shade_extrapolated", "shade_past_section_peak", "EXTRAPOLATED_COLOR",
            "PAST_PEAK_LABEL"]
@@ -19,8 +19,7 @@ PAST_PEAK_LABEL = "section law past its maximum (extrapolated)"
 
 def new_figure(nrows: int = 1, ncols: int = 1, width: float = 7.0, height: float = 4.2, **kw):
     """A figure on an Agg canvas and its axes (``squeeze=True`` as in pyplot.subplots)."""
-    fig = Figure(figsize=(width, height), layout="constrained")
-    FigureCanvasAgg(fig)
+    fig = results.new_figure((width, height))
     axes = fig.subplots(nrows, ncols, **kw)
     return fig, axes
 

@@ -9,6 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import ConfigError
+from ..results import new_axes
 from .design import unit_problem
 
 __all__ = ["sobol_indices", "SobolIndices", "quantiles", "best_case", "parse_constraint", "analyse",
@@ -44,7 +45,7 @@ class SobolIndices:
 
     def plot(self, ax=None):
         """Bars of S1 and ST with their intervals; returns the Axes."""
-        ax = _axes(ax)
+        ax = new_axes(ax)
         x = np.arange(len(self.names))
         ax.bar(x - 0.2, self.first, 0.4, yerr=self.first_conf, capsize=3, label="first order S1")
         ax.bar(x + 0.2, self.total, 0.4, yerr=self.total_conf, capsize=3, label="total ST")
@@ -53,14 +54,6 @@ class SobolIndices:
         ax.axhline(0, color="0.5", lw=0.8)
         ax.legend()
         return ax
-
-
-def _axes(ax):
-    if ax is not None:
-        return ax
-    from matplotlib.figure import Figure
-
-    return Figure(figsize=(6.4, 4.4), layout="constrained").subplots()
 
 
 def sobol_indices(names, values, *, level=0.95, resamples=200, seed=0) -> SobolIndices:

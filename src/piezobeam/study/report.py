@@ -19,9 +19,9 @@ __all__ = ["write_report", "map_pairs", "plot_map", "plot_histogram"]
 
 
 def _figure():
-    from matplotlib.figure import Figure
+    from ..results import new_figure
 
-    return Figure(figsize=(6.4, 4.6), layout="constrained")
+    return new_figure((6.4, 4.6))
 
 
 def map_pairs(study) -> list:
